@@ -17,6 +17,13 @@
 //!   stretch ≤ 0.2 s).
 //! * one linearised (LTI, exact discretisation) step.
 //! * one complete flutter search with `FlutterParams::default()`.
+//!
+//! Every benchmark runs twice: `wall/…` measures wall-clock time (criterion's default),
+//! `cpu/…` the CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`). On a
+//! machine shared with other jobs the wall time includes the time the thread waits for a
+//! core; the thread's CPU time does not, and is what the wall time would be on an idle
+//! machine (up to cache and memory-bandwidth contention). Select one with
+//! `cargo bench --bench coupling -- cpu/` (or `wall/`).
 
 use aerofin::aerodynamics::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
@@ -29,7 +36,8 @@ use aerofin::coupling::newmark::{
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
 use aerofin::coupling::stability::{linearise, FlutterAnalysis, FlutterParams};
 use aerofin::geometry::Fin;
-use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -44,7 +52,84 @@ fn alpha() -> f64 {
     0.5f64.to_radians()
 }
 
-fn coupling(c: &mut Criterion) {
+/// CPU time of the calling thread [ns].
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the clock id is a Linux constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID)");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Criterion measurement: CPU time of the benchmarking thread.
+struct ThreadCpuTime;
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns() - start
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+/// Formats nanoseconds of CPU time.
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical < 1e3 {
+            (1.0, "ns cpu")
+        } else if typical < 1e6 {
+            (1e-3, "µs cpu")
+        } else if typical < 1e9 {
+            (1e-6, "ms cpu")
+        } else {
+            (1e-9, "s cpu")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+    fn scale_throughputs(&self, _typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
+        let per = match *t {
+            Throughput::Bytes(n) | Throughput::BytesDecimal(n) | Throughput::Elements(n) => {
+                n as f64
+            }
+        };
+        values.iter_mut().for_each(|v| *v = per * 1e9 / *v);
+        "/s cpu"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+fn wall(c: &mut Criterion<WallTime>) {
+    coupling(c, "wall");
+}
+
+fn cpu(c: &mut Criterion<ThreadCpuTime>) {
+    coupling(c, "cpu");
+}
+
+fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let fin = Fin::default();
     let model = Arc::new(AeroelasticModel::new(&fin, AeroSettings::default()).expect("modes"));
     let n = model.mode_count();
@@ -101,8 +186,9 @@ fn coupling(c: &mut Criterion) {
             "modal, ẋ₂(0) = {v0}: Δt = {dt:.4e} s, |x₂ − x₂,eq| = {:.2e}, {iterations} sub-iterations per step",
             (state.u[1] - lin.equilibrium.x[1]).abs()
         );
-        c.bench_function(
-            &format!("modal Newmark step (20x44, 6 modes, LPT 3, 100 kPa, xdot2(0) = {v0})"),
+        let mut group = c.benchmark_group(format!("{clock}/modal"));
+        group.bench_function(
+            format!("modal Newmark step (20x44, 6 modes, LPT 3, 100 kPa, xdot2(0) = {v0})"),
             |b| {
                 b.iter_batched(
                     || state.clone(),
@@ -111,6 +197,7 @@ fn coupling(c: &mut Criterion) {
                 )
             },
         );
+        group.finish();
     }
 
     // Full order: all free DOF, sparse factor of M + βΔt²K.
@@ -133,7 +220,7 @@ fn coupling(c: &mut Criterion) {
         "full order: {} DOF, {full_iterations} sub-iterations per step",
         fstate.u.len()
     );
-    let mut group = c.benchmark_group("full order");
+    let mut group = c.benchmark_group(format!("{clock}/full order"));
     group.sample_size(20);
     group.bench_function("full-order Newmark step (20x44, LPT 3, 100 kPa)", |b| {
         b.iter_batched(
@@ -149,11 +236,13 @@ fn coupling(c: &mut Criterion) {
     let mut x = lin.equilibrium.x.clone();
     let mut v = vec![0.0; n];
     v[1] = V0;
-    c.bench_function("linearised (LTI) step (6 modes)", |b| {
+    let mut group = c.benchmark_group(format!("{clock}/linearised"));
+    group.bench_function("linearised (LTI) step (6 modes)", |b| {
         b.iter(|| {
             lti.step(black_box(&mut x), black_box(&mut v));
         })
     });
+    group.finish();
 
     // 1 s of simulated time through the Simulation facade.
     let inputs = Inputs {
@@ -161,7 +250,7 @@ fn coupling(c: &mut Criterion) {
         q: Q,
         alpha: alpha(),
     };
-    let mut group = c.benchmark_group("simulated second");
+    let mut group = c.benchmark_group(format!("{clock}/simulated second"));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
     for v0 in [1e-2, V0] {
@@ -196,7 +285,7 @@ fn coupling(c: &mut Criterion) {
     group.finish();
 
     // One flutter search.
-    let mut group = c.benchmark_group("flutter");
+    let mut group = c.benchmark_group(format!("{clock}/flutter"));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
     group.bench_function("flutter search M 2.51 α 0.5° (default params)", |b| {
@@ -211,5 +300,10 @@ fn coupling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, coupling);
-criterion_main!(benches);
+criterion_group!(wall_clock, wall);
+criterion_group! {
+    name = cpu_clock;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = cpu
+}
+criterion_main!(wall_clock, cpu_clock);

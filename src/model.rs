@@ -599,7 +599,7 @@ impl CoSimModel for FinModel {
         // The sub-step count of Simulation::advance, checked before any work.
         let dt = sim.dt();
         let substeps = (h / dt * (1.0 - 1e-12)).ceil();
-        if !(substeps <= MAX_SUBSTEPS_PER_DO_STEP) {
+        if substeps.is_nan() || substeps > MAX_SUBSTEPS_PER_DO_STEP {
             return Err(ModelError::discard(format!(
                 "communicationStepSize = {h} s needs {substeps:e} internal steps of \
                  {dt:e} s (solver.dt), more than the limit of {MAX_SUBSTEPS_PER_DO_STEP:e} \

@@ -127,10 +127,10 @@ fn corrupted_truncated_or_foreign_states_are_refused() {
             "wrong version",
             {
                 let mut b = good.clone();
-                b[8..12].copy_from_slice(&2u32.to_le_bytes());
+                b[8..12].copy_from_slice(&99u32.to_le_bytes());
                 b
             },
-            "version 2",
+            "version 99",
         ),
         (
             "other model",

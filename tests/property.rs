@@ -229,7 +229,7 @@ fn json(rng: &mut Rng, def: &FinDefinition) -> String {
     let mut v = serde_json::to_value(def).unwrap();
     match rng.below(10) {
         0..=4 => {}
-        1 => {
+        5 => {
             // A dropped key: takes the default.
             let groups = ["planform", "section", "material", "mesh", "hinge"];
             let g = groups[rng.below(groups.len())];
@@ -239,9 +239,9 @@ fn json(rng: &mut Rng, def: &FinDefinition) -> String {
                 }
             }
         }
-        2 => v["planform"]["wingspan"] = serde_json::json!(0.2),
-        3 => v["material"]["density"] = serde_json::json!("heavy"),
-        4 => v["modes"] = serde_json::json!(-3),
+        6 => v["planform"]["wingspan"] = serde_json::json!(0.2),
+        7 => v["material"]["density"] = serde_json::json!("heavy"),
+        8 => v["modes"] = serde_json::json!(-3),
         _ => {
             let text = v.to_string();
             let cut = rng.below(text.len());

@@ -2,7 +2,8 @@
 # Runs every test of the project (the README's test command): the Rust workspace (unit
 # tests, validation against physics.md, C-ABI dlopen tests, CLI tests, model-description
 # drift), then the packaged FMU through FMPy and libcosim in a venv (validate, FMU states,
-# FMU vs CLI to the last digit, a co-simulation master loop, the quick start).
+# FMU vs CLI to the last digit, a co-simulation master loop, the quick start), then the
+# C ABI under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --release
@@ -19,3 +20,5 @@ FMU=target/fmu/AeroelasticFin.fmu
 .venv/bin/python tests/cosim_master.py "$FMU" target/release/aerofin
 .venv/bin/python examples/quickstart.py "$FMU"
 .venv/bin/python -m pytest -q tests/test_examples.py
+bash tests/memcheck/run.sh 3
+bash fuzz/run_ci.sh 60

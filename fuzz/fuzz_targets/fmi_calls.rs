@@ -22,11 +22,15 @@
 //! * a failed fmi2DoStep or fmi2Set* leaves every (cheap) output bitwise unchanged;
 //! * an intact serialised state deserialises.
 //!
-//! Speed: building the default model (20×44 mesh) costs 30–50 ms and a flutter search
-//! 150 ms or more, so each new instance gets a small mesh (2–6 × 2–6 elements, 1–4 modes)
-//! (after fmi2Instantiate and fmi2Reset) unless the input says otherwise (1 in 32), random integer writes to the mesh and mode
-//! counts are either small or invalid (never a valid large mesh), and the flutter outputs
-//! are read in at most one call per input, and only in 1 of 8 inputs.
+//! Speed: building the default model (20×44 mesh) costs 30–50 ms (about 0.6 s under
+//! AddressSanitizer) and a flutter search 150 ms or more, so a new or reset instance gets a
+//! small mesh (3–6 × 2–6 elements, 1–4 modes) unless the input says otherwise (1 in 255);
+//! random integer writes to the mesh and mode counts are either small or invalid (never a
+//! valid large mesh); step sizes stay below 0.01 s except for special and huge values
+//! (which the sub-step limit refuses at once); and the flutter outputs are read in at most
+//! one call per input, and only in 1 input of 8.
+//!
+//! Replay an input with a trace of every call: `AEROFIN_FUZZ_TRACE=1 fmi_calls INPUT`.
 
 #![no_main]
 
@@ -82,7 +86,7 @@ impl Bytes<'_> {
         usize::from(self.u8()) % n
     }
     fn chance(&mut self, one_in: u8) -> bool {
-        self.u8() % one_in == 0
+        self.u8().is_multiple_of(one_in)
     }
     fn done(&self) -> bool {
         self.pos >= self.data.len()
@@ -239,7 +243,6 @@ fn value_reference(base: BaseType, b: &mut Bytes<'_>, flutter_ok: &mut bool) -> 
 /// One message received by the logger.
 struct Record {
     status: c_int,
-    category: String,
     message: String,
 }
 
@@ -296,11 +299,7 @@ unsafe extern "C" fn logger(
     if message.contains("panic") {
         bad.push(format!("a panic was caught: {message}"));
     }
-    env.records.borrow_mut().push(Record {
-        status,
-        category: category.unwrap_or_default(),
-        message,
-    });
+    env.records.borrow_mut().push(Record { status, message });
 }
 
 fn callbacks(env: &LogEnv, with_logger: bool) -> fmi2CallbackFunctions {
@@ -445,7 +444,13 @@ struct Driver {
 impl Driver {
     /// Runs `f` on instance `i`, clearing its log first; returns the status and checks the
     /// log properties (messages for Discard/Error) and the legality of the status.
-    fn call(&mut self, i: usize, name: &str, legal: Legal, f: impl FnOnce(*mut c_void) -> fmi2Status) -> c_int {
+    fn call(
+        &mut self,
+        i: usize,
+        name: &str,
+        legal: Legal,
+        f: impl FnOnce(*mut c_void) -> fmi2Status,
+    ) -> c_int {
         let inst = self.insts[i].as_ref().expect("live instance");
         inst.env.records.borrow_mut().clear();
         let before = inst.shadow.phase;
@@ -461,7 +466,17 @@ impl Driver {
             let bit = category_bit(status) | (1 << 4);
             if inst.mask & bit != 0 {
                 let logged = inst.env.records.borrow().iter().any(|r| r.status == status);
-                assert!(logged, "{name} returned {status} without a message of that status");
+                let messages: Vec<String> = inst
+                    .env
+                    .records
+                    .borrow()
+                    .iter()
+                    .map(|r| format!("{}: {}", r.status, r.message))
+                    .collect();
+                assert!(
+                    logged,
+                    "{name} returned {status} without a message of that status: {messages:?}"
+                );
             }
         }
         if let Some(p) = before {
@@ -536,7 +551,11 @@ impl Driver {
             _ => "file:/tmp".to_string(),
         })
         .unwrap();
-        let resources = if b.chance(5) { null() } else { res_str.as_ptr() };
+        let resources = if b.chance(5) {
+            null()
+        } else {
+            res_str.as_ptr()
+        };
         let fmu_type = match b.below(10) {
             0 => 0,
             1 => c_int::from(b.u8()) - 128,
@@ -587,7 +606,7 @@ impl Driver {
     /// Small mesh most of the time (speed: see the module documentation), after
     /// fmi2Instantiate and fmi2Reset.
     fn small_mesh(&mut self, slot: usize, b: &mut Bytes<'_>) {
-        if !b.chance(32) {
+        if !b.chance(255) {
             let vrs = [vr::MESH_CHORDWISE, vr::MESH_SPANWISE, vr::MODES];
             let vals = [
                 3 + c_int::from(b.u8() % 4),
@@ -621,14 +640,32 @@ impl Driver {
                 x.shadow.time = Some(start);
             }
         }
-        let s = self.call(i, "fmi2EnterInitializationMode", Legal::OkError, |c| unsafe {
-            fmi2EnterInitializationMode(c)
-        });
-        self.after_init_call(i, "fmi2EnterInitializationMode", s, Phase::Instantiated, Phase::Init);
-        let s = self.call(i, "fmi2ExitInitializationMode", Legal::OkError, |c| unsafe {
-            fmi2ExitInitializationMode(c)
-        });
-        self.after_init_call(i, "fmi2ExitInitializationMode", s, Phase::Init, Phase::Complete);
+        let s = self.call(
+            i,
+            "fmi2EnterInitializationMode",
+            Legal::OkError,
+            |c| unsafe { fmi2EnterInitializationMode(c) },
+        );
+        self.after_init_call(
+            i,
+            "fmi2EnterInitializationMode",
+            s,
+            Phase::Instantiated,
+            Phase::Init,
+        );
+        let s = self.call(
+            i,
+            "fmi2ExitInitializationMode",
+            Legal::OkError,
+            |c| unsafe { fmi2ExitInitializationMode(c) },
+        );
+        self.after_init_call(
+            i,
+            "fmi2ExitInitializationMode",
+            s,
+            Phase::Init,
+            Phase::Complete,
+        );
     }
 
     fn after_init_call(&mut self, i: usize, _name: &str, s: c_int, from: Phase, to: Phase) {
@@ -650,7 +687,7 @@ impl Driver {
         let h = match b.below(16) {
             0 => special(b),
             1 => 1e3 * (1.0 + b.unit()) * 10f64.powi(b.below(300) as i32),
-            2 => 0.05 * b.unit(),
+            2 => 0.01 * b.unit(),
             _ => 10f64.powf(-4.0 - 1.5 * b.unit()) * 5.0,
         };
         self.do_step(i, t, h);
@@ -666,7 +703,9 @@ impl Driver {
         if trace() {
             eprintln!("[{i}] fmi2DoStep(t = {t:e}, h = {h:e})");
         }
-        let s = self.call(i, "fmi2DoStep", Legal::Any, |c| unsafe { fmi2DoStep(c, t, h, 0) });
+        let s = self.call(i, "fmi2DoStep", Legal::Any, |c| unsafe {
+            fmi2DoStep(c, t, h, 0)
+        });
         match s {
             OK | WARNING => {
                 if let Some(x) = self.insts[i].as_mut() {
@@ -692,7 +731,11 @@ impl Driver {
                     }
                     self.set_phase(
                         i,
-                        Some(if probe == OK { Phase::Complete } else { Phase::Error }),
+                        Some(if probe == OK {
+                            Phase::Complete
+                        } else {
+                            Phase::Error
+                        }),
                     );
                     self.assert_unchanged(i, "fmi2DoStep", before);
                 }
@@ -900,12 +943,19 @@ impl Driver {
         let k = b.below(self.states.len());
         let sp = self.states[k].ptr;
         let mut size = 0usize;
-        let s = self.call(i, "fmi2SerializedFMUstateSize", Legal::OkError, |c| unsafe {
-            fmi2SerializedFMUstateSize(c, sp, &mut size)
-        });
+        let s = self.call(
+            i,
+            "fmi2SerializedFMUstateSize",
+            Legal::OkError,
+            |c| unsafe { fmi2SerializedFMUstateSize(c, sp, &mut size) },
+        );
         assert_eq!(s, OK, "fmi2SerializedFMUstateSize");
         let wrong = b.chance(8);
-        let n = if wrong { size.saturating_sub(1 + b.below(8)) } else { size };
+        let n = if wrong {
+            size.saturating_sub(1 + b.below(8))
+        } else {
+            size
+        };
         let mut buf = vec![0u8; n];
         let s = self.call(i, "fmi2SerializeFMUstate", Legal::OkError, |c| unsafe {
             fmi2SerializeFMUstate(c, sp, buf.as_mut_ptr().cast(), n)
@@ -956,7 +1006,10 @@ impl Driver {
                 assert_eq!(target, sp);
                 self.states[k].shadow = shadow;
             } else if self.states.len() < MAX_STATES {
-                self.states.push(Snap { ptr: target, shadow });
+                self.states.push(Snap {
+                    ptr: target,
+                    shadow,
+                });
             } else {
                 let s = self.call(i, "fmi2FreeFMUstate", Legal::OkError, |c| unsafe {
                     fmi2FreeFMUstate(c, &mut target)
@@ -964,7 +1017,10 @@ impl Driver {
                 assert_eq!(s, OK);
             }
         } else if into_existing {
-            assert_eq!(target, sp, "a failed deserialisation must not touch the state");
+            assert_eq!(
+                target, sp,
+                "a failed deserialisation must not touch the state"
+            );
         }
     }
 
@@ -1048,7 +1104,13 @@ impl Driver {
     }
 
     fn debug_logging(&mut self, i: usize, b: &mut Bytes<'_>) {
-        let names = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logAll"];
+        let names = [
+            "logEvents",
+            "logStatusWarning",
+            "logStatusDiscard",
+            "logStatusError",
+            "logAll",
+        ];
         let on = b.chance(2);
         let n = b.below(3);
         let mut cats: Vec<CString> = Vec::new();
@@ -1091,30 +1153,59 @@ impl Driver {
         let n = b.below(2);
         match b.below(4) {
             0 => {
-                self.call(i, "fmi2CancelStep", Legal::OkError, |c| unsafe { fmi2CancelStep(c) });
+                self.call(i, "fmi2CancelStep", Legal::OkError, |c| unsafe {
+                    fmi2CancelStep(c)
+                });
             }
             1 => {
-                self.call(i, "fmi2SetRealInputDerivatives", Legal::OkError, |c| unsafe {
-                    fmi2SetRealInputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), value.as_ptr())
-                });
+                self.call(
+                    i,
+                    "fmi2SetRealInputDerivatives",
+                    Legal::OkError,
+                    |c| unsafe {
+                        fmi2SetRealInputDerivatives(
+                            c,
+                            vrs.as_ptr(),
+                            n,
+                            order.as_ptr(),
+                            value.as_ptr(),
+                        )
+                    },
+                );
             }
             2 => {
-                self.call(i, "fmi2GetRealOutputDerivatives", Legal::OkError, |c| unsafe {
-                    fmi2GetRealOutputDerivatives(c, vrs.as_ptr(), n, order.as_ptr(), out.as_mut_ptr())
-                });
+                self.call(
+                    i,
+                    "fmi2GetRealOutputDerivatives",
+                    Legal::OkError,
+                    |c| unsafe {
+                        fmi2GetRealOutputDerivatives(
+                            c,
+                            vrs.as_ptr(),
+                            n,
+                            order.as_ptr(),
+                            out.as_mut_ptr(),
+                        )
+                    },
+                );
             }
             _ => {
-                self.call(i, "fmi2GetDirectionalDerivative", Legal::OkError, |c| unsafe {
-                    fmi2GetDirectionalDerivative(
-                        c,
-                        vrs.as_ptr(),
-                        n,
-                        vrs.as_ptr(),
-                        n,
-                        value.as_ptr(),
-                        out.as_mut_ptr(),
-                    )
-                });
+                self.call(
+                    i,
+                    "fmi2GetDirectionalDerivative",
+                    Legal::OkError,
+                    |c| unsafe {
+                        fmi2GetDirectionalDerivative(
+                            c,
+                            vrs.as_ptr(),
+                            n,
+                            vrs.as_ptr(),
+                            n,
+                            value.as_ptr(),
+                            out.as_mut_ptr(),
+                        )
+                    },
+                );
             }
         }
     }
@@ -1125,7 +1216,9 @@ impl Driver {
                 break;
             }
             let op = b.below(28);
-            let live: Vec<usize> = (0..MAX_INSTANCES).filter(|&k| self.insts[k].is_some()).collect();
+            let live: Vec<usize> = (0..MAX_INSTANCES)
+                .filter(|&k| self.insts[k].is_some())
+                .collect();
             if op == 0 || live.is_empty() {
                 self.instantiate(b);
                 continue;
@@ -1149,20 +1242,28 @@ impl Driver {
                     }
                 }
                 3 => {
-                    let s = self.call(i, "fmi2EnterInitializationMode", Legal::OkError, |c| unsafe {
-                        fmi2EnterInitializationMode(c)
-                    });
+                    let s = self.call(
+                        i,
+                        "fmi2EnterInitializationMode",
+                        Legal::OkError,
+                        |c| unsafe { fmi2EnterInitializationMode(c) },
+                    );
                     self.after_init_call(i, "", s, Phase::Instantiated, Phase::Init);
                 }
                 4 => {
-                    let s = self.call(i, "fmi2ExitInitializationMode", Legal::OkError, |c| unsafe {
-                        fmi2ExitInitializationMode(c)
-                    });
+                    let s = self.call(
+                        i,
+                        "fmi2ExitInitializationMode",
+                        Legal::OkError,
+                        |c| unsafe { fmi2ExitInitializationMode(c) },
+                    );
                     self.after_init_call(i, "", s, Phase::Init, Phase::Complete);
                 }
                 5 => {
                     let p = self.phase(i);
-                    let s = self.call(i, "fmi2Terminate", Legal::OkError, |c| unsafe { fmi2Terminate(c) });
+                    let s = self.call(i, "fmi2Terminate", Legal::OkError, |c| unsafe {
+                        fmi2Terminate(c)
+                    });
                     if matches!(p, Some(Phase::Complete | Phase::Failed)) {
                         assert_eq!(s, OK, "fmi2Terminate");
                         self.set_phase(i, Some(Phase::Terminated));
@@ -1224,9 +1325,8 @@ impl Driver {
             let cb = callbacks(&env, true);
             let name = CString::new("cleanup").unwrap();
             // SAFETY: valid arguments.
-            let c = unsafe {
-                fmi2Instantiate(name.as_ptr(), 1, self.guid.as_ptr(), null(), &cb, 0, 0)
-            };
+            let c =
+                unsafe { fmi2Instantiate(name.as_ptr(), 1, self.guid.as_ptr(), null(), &cb, 0, 0) };
             assert!(!c.is_null());
             for mut s in self.states.drain(..) {
                 // SAFETY: a live state, freed once.
@@ -1265,7 +1365,10 @@ fuzz_target!(|data: &[u8]| {
     // The platform functions.
     // SAFETY: no arguments.
     unsafe {
-        assert_eq!(CStr::from_ptr(fmi2GetTypesPlatform()).to_str(), Ok("default"));
+        assert_eq!(
+            CStr::from_ptr(fmi2GetTypesPlatform()).to_str(),
+            Ok("default")
+        );
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str(), Ok("2.0"));
     }
     d.run(&mut b);

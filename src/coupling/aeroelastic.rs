@@ -117,8 +117,8 @@ impl AeroelasticModel {
         ws.q.iter_mut().for_each(|q| *q = T::cst(0.0));
         for (i, f) in ws.aero.forces.iter().enumerate() {
             let phi = &self.phi_w[(i + nc1) * n..(i + nc1 + 1) * n];
-            for k in 0..n {
-                ws.q[k] = ws.q[k] + *f * phi[k];
+            for (q, p) in ws.q.iter_mut().zip(phi) {
+                *q = *q + *f * *p;
             }
         }
         Ok(r)
@@ -127,6 +127,7 @@ impl AeroelasticModel {
     /// Exact Jacobians of Q at (x, ẋ): `k_aero[r·n + c] = ∂Q_r/∂x_c` and
     /// `c_aero[r·n + c] = ∂Q_r/∂ẋ_c` (row-major n × n), from forward-mode dual numbers in
     /// passes of [`DUAL_WIDTH`] directions. Also returns Q and the resultants at the point.
+    #[allow(clippy::too_many_arguments)]
     pub fn jacobians(
         &self,
         fs: &FreeStream,

@@ -212,12 +212,12 @@ pub fn full_equilibrium(
     let mut f_full = vec![0.0; ndof];
     for _ in 0..params.max_iterations {
         // w = u_w + Σ ε_k φ_k,w: derivatives along the retained modes.
-        for node in 0..mesh.node_count() {
+        for (node, w) in w.iter_mut().enumerate() {
             let mut v = D8::constant(mesh.free_dof(node, 0).map_or(0.0, |r| u[r]));
             for k in 0..n {
                 v.eps[k] = model.mode_w(node, k);
             }
-            w[node] = v;
+            *w = v;
         }
         model
             .aero

@@ -18,6 +18,20 @@
 //!   matrix factorised once (structural damping, if any, is the modal C on the retained
 //!   modes, applied on the right-hand side).
 //!
+//! Stopping rule of the modal iteration (the simplified-Newton rule of Hairer & Wanner,
+//! *Solving Ordinary Differential Equations II*, 2nd ed., §IV.8, eqs. 8.10–8.13): with
+//! ‖δ_k‖ the relative size of the k-th acceleration update and θ_k = ‖δ_k‖/‖δ_{k−1}‖ the
+//! observed contraction, the error of the updated iterate is estimated by η_k ‖δ_k‖,
+//! η_k = θ_k/(1 − θ_k); for the first update, before any θ of this step is known,
+//! η_1 = max(η_old, ε)^0.8 with η_old from the last step that measured one (1 initially).
+//! The step accepts the updated iterate when η_k ‖δ_k‖ ≤ tolerance (or, from the second
+//! update on, ‖δ_k‖ ≤ tolerance, the rule of the fixed point). Near a smooth solution the
+//! quasi-Newton contraction is ~1e−6 (βΔt²‖K − K_a‖ with the Jacobians at the reference),
+//! so one load evaluation per step suffices where a test of ‖δ_k‖ alone needs two. The
+//! resultants returned are those of the last load evaluation, within the tolerance of the
+//! committed state; η is part of the state a restored simulation needs to continue
+//! bitwise.
+//!
 //! A step whose iteration does not converge within the cap is an error and the state is
 //! left as it was.
 
@@ -111,6 +125,9 @@ pub struct ModalNewmark {
     ws: ModalWorkspace<f64>,
     next: State,
     residual: nalgebra::DVector<f64>,
+    /// η = θ/(1 − θ) of the last step that measured the contraction θ of the iteration
+    /// (1 before any; module docs).
+    rate: f64,
 }
 
 impl ModalNewmark {
@@ -139,7 +156,19 @@ impl ModalNewmark {
             ws: model.workspace(),
             next: State::zeros(n),
             residual: nalgebra::DVector::zeros(n),
+            rate: 1.0,
         }
+    }
+
+    /// The convergence-rate factor η carried from step to step (part of the state: a
+    /// restored state continues bitwise only with it).
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// Restores the convergence-rate factor η (finite, ≥ 0).
+    pub fn set_rate(&mut self, rate: f64) {
+        self.rate = rate;
     }
 
     /// The aerodynamic Jacobians (K_a, C_a) of the Newton matrix.
@@ -151,6 +180,7 @@ impl ModalNewmark {
     pub fn set_dt(&mut self, dt: f64) {
         self.params.dt = dt;
         self.newton = newton_matrix(dt, &self.c, &self.k, self.jacobians.as_ref()).lu();
+        self.rate = 1.0;
     }
 
     /// Generalised forces at a state (for the initial acceleration).
@@ -179,8 +209,9 @@ impl ModalNewmark {
         Ok(r)
     }
 
-    /// Advances `state` by one step; on error `state` is unchanged. Returns the
-    /// sub-iteration count and the resultants at the new state. Allocation-free.
+    /// Advances `state` by one step; on error `state` (and the rate η) is unchanged. Returns
+    /// the sub-iteration count (= load evaluations) and the resultants of the last load
+    /// evaluation (module docs). Allocation-free.
     pub fn step(
         &mut self,
         model: &AeroelasticModel,
@@ -216,6 +247,7 @@ impl ModalNewmark {
         for i in 0..n {
             next.a[i] = state.a[i] - self.residual[i];
         }
+        let mut previous_rel = f64::NAN;
         for it in 1..=self.params.max_iterations {
             for i in 0..n {
                 next.u[i] = state.u[i]
@@ -247,13 +279,31 @@ impl ModalNewmark {
             if !rel.is_finite() || !next.a.iter().all(|a| a.is_finite()) {
                 return Err(StepError::NonFinite);
             }
-            if rel <= self.params.tolerance || update == 0.0 {
-                // Commit the state consistent with the converged loads.
-                state.u.copy_from_slice(&next.u);
-                state.v.copy_from_slice(&next.v);
-                for i in 0..n {
-                    state.a[i] = next.a[i] + self.residual[i];
+            // Error estimate of the updated iterate, η‖δ_k‖ (module docs).
+            let eta = if it == 1 {
+                self.rate.max(f64::EPSILON).powf(0.8)
+            } else {
+                let theta = rel / previous_rel;
+                if theta < 1.0 {
+                    theta / (1.0 - theta)
+                } else {
+                    f64::INFINITY
                 }
+            };
+            let tol = self.params.tolerance;
+            if eta * rel <= tol || (it > 1 && rel <= tol) || update == 0.0 {
+                if it > 1 && eta.is_finite() {
+                    self.rate = eta;
+                }
+                // Commit the updated iterate.
+                for i in 0..n {
+                    state.u[i] = state.u[i]
+                        + dt * state.v[i]
+                        + (0.5 - b) * dt * dt * state.a[i]
+                        + b * dt * dt * next.a[i];
+                    state.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * next.a[i];
+                }
+                state.a.copy_from_slice(&next.a);
                 return Ok((it, r));
             }
             if it == self.params.max_iterations {
@@ -262,6 +312,7 @@ impl ModalNewmark {
                     relative_update: rel,
                 });
             }
+            previous_rel = rel;
         }
         Err(StepError::NotConverged {
             iterations: 0,
@@ -299,12 +350,72 @@ pub struct FullNewmark {
     factor: SpdFactor,
     stiffness: SymmetricMatrix,
     mass: Vec<f64>,
+    loads: NodalLoads,
+    next: State,
+    /// ũ, K ũ, the damping force C v⁺ and the nodal forces F [m, N, N, N] (free DOF).
+    pred: Vec<f64>,
+    k_pred: Vec<f64>,
+    damping: Vec<f64>,
+    forces: Vec<f64>,
+}
+
+/// The aerodynamic forces on the free DOF of the full-order model.
+#[derive(Clone, Debug)]
+struct NodalLoads {
     ws: AeroWorkspace<f64>,
+    /// Nodal w [m] and ẇ [m/s] of every node (0 on the clamp).
     w: Vec<f64>,
     wdot: Vec<f64>,
-    next: State,
-    rhs: Vec<f64>,
-    scratch: Vec<f64>,
+}
+
+impl NodalLoads {
+    /// Nodal forces F(u, v) on the w DOF into `out` (0 elsewhere) and the resultants.
+    fn evaluate(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        u: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> Result<Resultants<f64>, OutOfEnvelope> {
+        let mesh = &model.structure.mesh;
+        for (node, (w, wdot)) in self.w.iter_mut().zip(&mut self.wdot).enumerate() {
+            let r = mesh.free_dof(node, 0);
+            *w = r.map_or(0.0, |r| u[r]);
+            *wdot = r.map_or(0.0, |r| v[r]);
+        }
+        let res = model.aero.evaluate(fs, &self.w, &self.wdot, &mut self.ws)?;
+        out.iter_mut().for_each(|f| *f = 0.0);
+        let nc1 = mesh.n_c + 1;
+        for (i, f) in self.ws.forces.iter().enumerate() {
+            if let Some(r) = mesh.free_dof(i + nc1, 0) {
+                out[r] = *f;
+            }
+        }
+        Ok(res)
+    }
+}
+
+/// Modal structural damping force C v = M Φ diag(2ζω) Φᵀ M v [N] into `out` (overwritten).
+fn damping_force(model: &AeroelasticModel, zeta: f64, mass: &[f64], v: &[f64], out: &mut [f64]) {
+    out.iter_mut().for_each(|o| *o = 0.0);
+    if zeta == 0.0 {
+        return;
+    }
+    for (k, w) in model.omega().iter().enumerate() {
+        let phi = model.modes.shape(k);
+        let p: f64 = phi
+            .iter()
+            .zip(v)
+            .zip(mass)
+            .map(|((p, v), m)| p * v * m)
+            .sum();
+        let c = 2.0 * zeta * w * p;
+        out.iter_mut()
+            .zip(phi)
+            .zip(mass)
+            .for_each(|((o, p), m)| *o += c * m * p);
+    }
 }
 
 impl FullNewmark {
@@ -321,61 +432,17 @@ impl FullNewmark {
             factor,
             stiffness: s.stiffness.clone(),
             mass: s.mass.clone(),
-            ws: model.aero.workspace(),
-            w: vec![0.0; nodes],
-            wdot: vec![0.0; nodes],
+            loads: NodalLoads {
+                ws: model.aero.workspace(),
+                w: vec![0.0; nodes],
+                wdot: vec![0.0; nodes],
+            },
             next: State::zeros(n),
-            rhs: vec![0.0; n],
-            scratch: vec![0.0; n],
+            pred: vec![0.0; n],
+            k_pred: vec![0.0; n],
+            damping: vec![0.0; n],
+            forces: vec![0.0; n],
         })
-    }
-
-    /// Nodal forces F(u, v) (w DOF) into `out` and the resultants.
-    fn forces(
-        &mut self,
-        model: &AeroelasticModel,
-        fs: &FreeStream,
-        u: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) -> Result<Resultants<f64>, OutOfEnvelope> {
-        let mesh = &model.structure.mesh;
-        for node in 0..mesh.node_count() {
-            let r = mesh.free_dof(node, 0);
-            self.w[node] = r.map_or(0.0, |r| u[r]);
-            self.wdot[node] = r.map_or(0.0, |r| v[r]);
-        }
-        let res = model.aero.evaluate(fs, &self.w, &self.wdot, &mut self.ws)?;
-        out.iter_mut().for_each(|f| *f = 0.0);
-        let nc1 = mesh.n_c + 1;
-        for (i, f) in self.ws.forces.iter().enumerate() {
-            if let Some(r) = mesh.free_dof(i + nc1, 0) {
-                out[r] = *f;
-            }
-        }
-        Ok(res)
-    }
-
-    /// Modal structural damping force C v = M Φ diag(2ζω) Φᵀ M v, added into `out`.
-    fn add_damping(&self, model: &AeroelasticModel, v: &[f64], out: &mut [f64]) {
-        let zeta = self.params.structural_damping;
-        if zeta == 0.0 {
-            return;
-        }
-        for (k, w) in model.omega().iter().enumerate() {
-            let phi = model.modes.shape(k);
-            let p: f64 = phi
-                .iter()
-                .zip(v)
-                .zip(&self.mass)
-                .map(|((p, v), m)| p * v * m)
-                .sum();
-            let c = 2.0 * zeta * w * p;
-            out.iter_mut()
-                .zip(phi)
-                .zip(&self.mass)
-                .for_each(|((o, p), m)| *o += c * m * p);
-        }
     }
 
     /// Consistent initial acceleration M a = F − C v − K u.
@@ -385,90 +452,76 @@ impl FullNewmark {
         fs: &FreeStream,
         state: &mut State,
     ) -> Result<Resultants<f64>, OutOfEnvelope> {
-        let mut f = vec![0.0; state.u.len()];
-        let r = self.forces(model, fs, &state.u, &state.v, &mut f)?;
-        let mut ku = vec![0.0; f.len()];
-        self.stiffness.mul_vec(&state.u, &mut ku);
-        let mut cv = vec![0.0; f.len()];
-        self.add_damping(model, &state.v, &mut cv);
-        for i in 0..f.len() {
-            state.a[i] = (f[i] - ku[i] - cv[i]) / self.mass[i];
+        let r = self
+            .loads
+            .evaluate(model, fs, &state.u, &state.v, &mut self.forces)?;
+        self.stiffness.mul_vec(&state.u, &mut self.k_pred);
+        let zeta = self.params.structural_damping;
+        damping_force(model, zeta, &self.mass, &state.v, &mut self.damping);
+        for (i, a) in state.a.iter_mut().enumerate() {
+            *a = (self.forces[i] - self.k_pred[i] - self.damping[i]) / self.mass[i];
         }
         Ok(r)
     }
 
-    /// Advances `state` by one step; on error `state` is unchanged.
+    /// Advances `state` by one step; on error `state` is unchanged. Allocation-free.
     pub fn step(
         &mut self,
         model: &AeroelasticModel,
         fs: &FreeStream,
         state: &mut State,
     ) -> Result<(usize, Resultants<f64>), StepError> {
-        let n = state.u.len();
         let (dt, g, b) = (self.params.dt, GAMMA_N, BETA_N);
-        let mut pred = std::mem::take(&mut self.scratch);
-        // ũ and K ũ.
-        for i in 0..n {
-            pred[i] = state.u[i] + dt * state.v[i] + (0.5 - b) * dt * dt * state.a[i];
+        let zeta = self.params.structural_damping;
+        for (i, p) in self.pred.iter_mut().enumerate() {
+            *p = state.u[i] + dt * state.v[i] + (0.5 - b) * dt * dt * state.a[i];
         }
-        let mut k_pred = vec![0.0; 0];
-        std::mem::swap(&mut k_pred, &mut self.next.u);
-        k_pred.resize(n, 0.0);
-        self.stiffness.mul_vec(&pred, &mut k_pred);
-        let mut next = State {
-            u: vec![0.0; n],
-            v: vec![0.0; n],
-            a: state.a.clone(),
-        };
-        let mut forces = std::mem::take(&mut self.rhs);
-        let result = (|| {
-            for it in 1..=self.params.max_iterations {
-                for i in 0..n {
-                    next.u[i] = pred[i] + b * dt * dt * next.a[i];
-                    next.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * next.a[i];
-                }
-                let r = self
-                    .forces(model, fs, &next.u, &next.v, &mut forces)
-                    .map_err(StepError::Aerodynamics)?;
-                let mut cv = vec![0.0; n];
-                self.add_damping(model, &next.v, &mut cv);
-                let mut a_new: Vec<f64> = (0..n).map(|i| forces[i] - cv[i] - k_pred[i]).collect();
-                self.factor.solve_in_place(&mut a_new);
-                let mut update = 0.0;
-                let mut scale = 0.0;
-                for i in 0..n {
-                    update += (a_new[i] - next.a[i]).powi(2) * self.mass[i];
-                    scale += a_new[i] * a_new[i] * self.mass[i];
-                }
-                next.a = a_new;
-                let rel = (update / scale.max(f64::MIN_POSITIVE)).sqrt();
-                if !rel.is_finite() {
-                    return Err(StepError::NonFinite);
-                }
-                if rel <= self.params.tolerance || update == 0.0 {
-                    for i in 0..n {
-                        next.u[i] = pred[i] + b * dt * dt * next.a[i];
-                        next.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * next.a[i];
-                    }
-                    return Ok((it, r));
-                }
-                if it == self.params.max_iterations {
-                    return Err(StepError::NotConverged {
-                        iterations: it,
-                        relative_update: rel,
-                    });
-                }
+        self.stiffness.mul_vec(&self.pred, &mut self.k_pred);
+        let next = &mut self.next;
+        next.a.copy_from_slice(&state.a);
+        for it in 1..=self.params.max_iterations {
+            for (i, a) in next.a.iter().enumerate() {
+                next.u[i] = self.pred[i] + b * dt * dt * a;
+                next.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * a;
             }
-            Err(StepError::NotConverged {
-                iterations: 0,
-                relative_update: f64::NAN,
-            })
-        })();
-        self.scratch = pred;
-        self.next.u = k_pred;
-        self.rhs = forces;
-        let out = result?;
-        *state = next;
-        Ok(out)
+            let r = self
+                .loads
+                .evaluate(model, fs, &next.u, &next.v, &mut self.forces)
+                .map_err(StepError::Aerodynamics)?;
+            damping_force(model, zeta, &self.mass, &next.v, &mut self.damping);
+            // The fixed point (M + βΔt²K) a⁺ = F − C v⁺ − K ũ, solved in place in `forces`.
+            for (i, f) in self.forces.iter_mut().enumerate() {
+                *f -= self.damping[i] + self.k_pred[i];
+            }
+            self.factor.solve_in_place(&mut self.forces);
+            let (mut update, mut scale) = (0.0, 0.0);
+            for ((a_new, a), m) in self.forces.iter().zip(&mut next.a).zip(&self.mass) {
+                update += (a_new - *a).powi(2) * m;
+                scale += a_new * a_new * m;
+                *a = *a_new;
+            }
+            let rel = (update / scale.max(f64::MIN_POSITIVE)).sqrt();
+            if !rel.is_finite() {
+                return Err(StepError::NonFinite);
+            }
+            if rel <= self.params.tolerance || update == 0.0 {
+                for (i, a) in next.a.iter().enumerate() {
+                    state.u[i] = self.pred[i] + b * dt * dt * a;
+                    state.v[i] += (1.0 - g) * dt * state.a[i] + g * dt * a;
+                }
+                state.a.copy_from_slice(&next.a);
+                return Ok((it, r));
+            }
+            if it == self.params.max_iterations {
+                return Err(StepError::NotConverged {
+                    iterations: it,
+                    relative_update: rel,
+                });
+            }
+        }
+        Err(StepError::NotConverged {
+            iterations: 0,
+            relative_update: f64::NAN,
+        })
     }
 }

@@ -156,6 +156,8 @@ impl fmt::Display for SimulationError {
 
 impl std::error::Error for SimulationError {}
 
+/// One per simulation, on the per-step path: the modal variant stays inline.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 enum Stepper {
     Modal(ModalNewmark),
@@ -664,7 +666,7 @@ impl Simulation {
                     EquilibriumParams::default(),
                 )
                 .map_err(SimulationError::Equilibrium)?;
-                let modes = lin.modes();
+                let modes = lin.modes().map_err(SimulationError::Stability)?;
                 let damping = modes
                     .iter()
                     .map(|m| m.damping_ratio)
@@ -733,6 +735,7 @@ impl Simulation {
         match &self.stepper {
             Stepper::Modal(m) => {
                 out.push(m.params.dt);
+                out.push(m.rate());
                 if let Some((ka, ca)) = m.jacobians() {
                     out.push(1.0);
                     out.extend(ka.iter().chain(ca));
@@ -813,17 +816,23 @@ impl Simulation {
         }
         let stepper = match &self.stepper {
             Stepper::Modal(m) => {
+                let rate = take(1)?[0];
+                if rate.is_nan() || rate < 0.0 {
+                    return Err("simulation state has an invalid coupling convergence rate");
+                }
                 let jac = if take(1)?[0] == 1.0 {
                     Some((take(n * n)?, take(n * n)?))
                 } else {
                     None
                 };
                 let params = NewmarkParams { dt, ..m.params };
-                Stepper::Modal(ModalNewmark::new(
+                let mut stepper = ModalNewmark::new(
                     &self.model,
                     params,
                     jac.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
-                ))
+                );
+                stepper.set_rate(rate);
+                Stepper::Modal(stepper)
             }
             Stepper::Full(f) => {
                 let params = NewmarkParams { dt, ..f.params };

@@ -59,7 +59,15 @@ impl AeroelasticMode {
 #[derive(Clone, Debug, PartialEq)]
 pub enum StabilityError {
     Flow(FlowError),
-    Equilibrium { q: f64, error: EquilibriumError },
+    Equilibrium {
+        q: f64,
+        error: EquilibriumError,
+    },
+    /// The QR iteration of the state matrix did not converge within its cap.
+    Eigenvalues {
+        size: usize,
+        max_iterations: usize,
+    },
 }
 
 impl fmt::Display for StabilityError {
@@ -69,6 +77,13 @@ impl fmt::Display for StabilityError {
             StabilityError::Equilibrium { q, error } => {
                 write!(f, "stability analysis at q = {q:.1} Pa: {error}")
             }
+            StabilityError::Eigenvalues {
+                size,
+                max_iterations,
+            } => write!(
+                f,
+                "stability analysis: the eigenvalues of the {size} x {size} state matrix did not converge in {max_iterations} QR iterations"
+            ),
         }
     }
 }
@@ -160,9 +175,20 @@ impl Linearisation {
     }
 
     /// The n aeroelastic modes (eigenvalues with ω_d ≥ 0; real pairs count as two
-    /// zero-frequency modes), sorted by frequency.
-    pub fn modes(&self) -> Vec<AeroelasticMode> {
-        let eig = self.state_matrix().complex_eigenvalues();
+    /// zero-frequency modes), sorted by frequency. The eigenvalues come from nalgebra's
+    /// real Schur form (Francis double-shift QR) capped at [`EIGEN_ITERATIONS_PER_ROW`]
+    /// iterations per row of the state matrix, so a matrix the QR iteration cannot reduce
+    /// is an error rather than a hang.
+    pub fn modes(&self) -> Result<Vec<AeroelasticMode>, StabilityError> {
+        let size = 2 * self.n;
+        let max_iterations = EIGEN_ITERATIONS_PER_ROW * size;
+        let eig =
+            nalgebra::linalg::Schur::try_new(self.state_matrix(), f64::EPSILON, max_iterations)
+                .ok_or(StabilityError::Eigenvalues {
+                    size,
+                    max_iterations,
+                })?
+                .complex_eigenvalues();
         let mut upper: Vec<Complex<f64>> = eig.iter().copied().filter(|l| l.im > 0.0).collect();
         let mut real: Vec<Complex<f64>> = eig.iter().copied().filter(|l| l.im == 0.0).collect();
         real.sort_by(|a, b| b.re.total_cmp(&a.re));
@@ -174,9 +200,14 @@ impl Linearisation {
             .map(AeroelasticMode::from_eigenvalue)
             .collect();
         modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        modes
+        Ok(modes)
     }
 }
+
+/// Cap of the QR iteration of [`Linearisation::modes`] per row of the state matrix (the
+/// Francis iteration typically needs two to four per eigenvalue; Golub & Van Loan,
+/// *Matrix Computations*, 4th ed., §7.5.6).
+pub const EIGEN_ITERATIONS_PER_ROW: usize = 100;
 
 /// The normalised Zimmerman–Weissenburger flutter margin of two modes λ = σ ± i ω
 /// (the dissertation eq. 2.53), divided by ((ω1² + ω2²)/2)²: positive stable, zero at
@@ -306,14 +337,16 @@ impl<'a> FlutterAnalysis<'a> {
     /// Runs the sweep, the bracketing and the refinement.
     ///
     /// * Sweep: `steps` points on [q_min, q_max]; each equilibrium is started from the
-    ///   linear extrapolation of the two previous ones (Newton then needs fewer
-    ///   iterations; the converged equilibrium is the same to its tolerance).
+    ///   previous one. (A linear extrapolation of the two previous ones saves no Newton
+    ///   iteration at the default 10 kPa spacing: the update-size test still needs three.)
     /// * Bracket: the first sweep interval at whose upper end a tracked mode has
     ///   ζ < −[`UNSTABLE_DAMPING`].
     /// * Refinement of Re λ_k = 0 by Brent's method (Brent, *Algorithms for Minimization
     ///   without Derivatives*, 1973, ch. 4) to a bracket of relative width `q_tolerance`;
-    ///   q_F is its unstable end. Equilibria start from the interpolation of the two
-    ///   nearest ones already found.
+    ///   q_F is its unstable end. Each equilibrium starts from the interpolation of the two
+    ///   nearest ones already found (one or two Newton iterations instead of three near the
+    ///   root; the converged equilibrium is the same to its tolerance), falling back to the
+    ///   bracket's lower end if Newton fails from there.
     /// * ZW zero: the margin of the pair (k, partner) vanishes exactly where Re λ_k = 0
     ///   (eq. 2.53 with σ₁ = 0 reduces to [A]² − [A]²), so when its first sign change in
     ///   the sweep lies in the bracket's interval and it has opposite signs at the two ends
@@ -333,12 +366,8 @@ impl<'a> FlutterAnalysis<'a> {
             let last = found
                 .last()
                 .map_or_else(|| vec![0.0; n], |(_, x)| x.clone());
-            let guess = match found.len() {
-                0 | 1 => last.clone(),
-                m => extrapolate(&found[m - 2], &found[m - 1], q),
-            };
-            let lin = self.at_with_guess(q, &guess, &last)?;
-            let modes = track(previous.as_deref(), lin.modes());
+            let lin = self.at(q, &last)?;
+            let modes = track(previous.as_deref(), lin.modes()?);
             if bracket.is_none() {
                 if let Some(k) = modes
                     .iter()
@@ -383,13 +412,13 @@ impl<'a> FlutterAnalysis<'a> {
         // Refine the crossing of Re λ_k = 0.
         let (neg, pos) = if q_lo == q_hi {
             let lin = evaluate(q_lo, &mut found)?;
-            let m = track(Some(&reference), lin.modes());
+            let m = track(Some(&reference), lin.modes()?);
             let e = (q_lo, m[k].eigenvalue.re, m);
             (e.clone(), e)
         } else {
             let mut growth = |q: f64| -> Result<(f64, Vec<AeroelasticMode>), StabilityError> {
                 let lin = evaluate(q, &mut found)?;
-                let modes = track(Some(&reference), lin.modes());
+                let modes = track(Some(&reference), lin.modes()?);
                 Ok((modes[k].eigenvalue.re, modes))
             };
             // The bracket's ends are sweep points: their tracked modes are already known
@@ -430,7 +459,7 @@ impl<'a> FlutterAnalysis<'a> {
                 let (a, b) = (end(w0), end(w1));
                 let mut margin = |q: f64| -> Result<(f64, Vec<AeroelasticMode>), StabilityError> {
                     let lin = evaluate(q, &mut found)?;
-                    let modes = track(Some(&reference), lin.modes());
+                    let modes = track(Some(&reference), lin.modes()?);
                     Ok((-zw(&modes), modes))
                 };
                 q_zw = Some(find_root(&mut margin, a, b, p.q_tolerance)?.1 .0);
@@ -644,6 +673,33 @@ mod tests {
             assert!(diff <= 1e-13 * norm, "{modes} modes: {diff:e} of {norm:e}");
             assert!(c.iter().any(|v| *v != 0.0));
         }
+    }
+
+    /// A state matrix the QR iteration cannot reduce (a NaN entry) gives the typed error
+    /// naming the size and the cap, instead of iterating forever; the same linearisation
+    /// with finite entries gives n modes.
+    #[test]
+    fn eigenvalues_of_a_non_finite_state_matrix_are_an_error() {
+        let model = small_model(4);
+        let fs = FreeStream::new(FlowCondition {
+            mach: 2.51,
+            dynamic_pressure: 50e3,
+            alpha: 0.5f64.to_radians(),
+            static_temperature: None,
+        })
+        .unwrap();
+        let mut lin = linearise(&model, &fs, &[0.0; 4], 0.0, EquilibriumParams::default()).unwrap();
+        assert_eq!(lin.modes().unwrap().len(), 4);
+        lin.stiffness[1] = f64::NAN;
+        let err = lin.modes().unwrap_err();
+        assert_eq!(
+            err,
+            StabilityError::Eigenvalues {
+                size: 8,
+                max_iterations: 8 * EIGEN_ITERATIONS_PER_ROW
+            }
+        );
+        assert!(err.to_string().contains("8 x 8 state matrix"), "{err}");
     }
 
     /// Brent's method brackets the root to the tolerance, with the sides as documented,

@@ -29,10 +29,11 @@
 //!
 //! X₃ = [[p₄, p₃, p₂], [0, p₄, p₃], [0, 0, p₄]],  Y₃ = [[0, 0, p₀], [0, p₀, p₁], [p₀, p₁, p₂]]
 //!
-//! for n = 4: P(1) > 0, P(−1) > 0, |p₀| < p₄, and X₃ − Y₃ positive innerwise, i.e.
-//! det(X₃ − Y₃) > 0 (its 1 × 1 inner is p₄ − p₀); for even n the X + Y determinants are not
-//! needed (checked against the root moduli in the unit tests). The determinant factorises
-//! over the roots (Schur–Cohn; checked in the unit tests):
+//! for n = 4: P(1) > 0, P(−1) > 0, and X₃ ± Y₃ positive innerwise, i.e. det(X₃ ± Y₃) > 0
+//! and their 1 × 1 inners p₄ ± p₀ > 0 (checked against the root moduli over a grid of
+//! quartics with real and complex roots in the unit tests; dropping det(X₃ + Y₃) fails for
+//! real roots outside the circle). The minus determinant factorises over the roots
+//! (Schur–Cohn; checked in the unit tests):
 //!
 //! F⁻ = det(X₃ − Y₃) = ∏_{i<j} (1 − z_i z_j)
 //!    = (1 − |z₁|²)(1 − |z₂|²) |1 − z₁z₂|² |1 − z₁z̄₂|²   (two complex pairs z₁, z̄₁, z₂, z̄₂).
@@ -249,9 +250,8 @@ impl JuryConditions {
         }
     }
 
-    /// All roots strictly inside the unit circle: Jury's conditions for n = 4, which need
-    /// only the one third-order determinant det(X₃ − Y₃) besides P(±1) and |a₄| < 1 (Jury
-    /// 1962); `det_plus` is reported but not needed.
+    /// All roots strictly inside the unit circle: Jury's conditions for n = 4 (module
+    /// notes).
     pub fn stable(&self) -> bool {
         self.p_at_one > 0.0
             && self.p_at_minus_one > 0.0

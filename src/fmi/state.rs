@@ -25,7 +25,7 @@ use std::fmt;
 /// The magic number at the start of every serialised state.
 pub const MAGIC: [u8; 8] = *b"AEROFIN\x01";
 /// The current format version. Bump it on any change of the payload layout.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// The header length in bytes.
 pub const HEADER_LEN: usize = 44;
 
@@ -350,10 +350,12 @@ mod tests {
         c[0] = b'X';
         assert_eq!(decode(HASH, &c), Err(StateFormatError::BadMagic));
         let mut c = s.clone();
-        c[8..12].copy_from_slice(&2u32.to_le_bytes());
+        c[8..12].copy_from_slice(&(FORMAT_VERSION + 1).to_le_bytes());
         assert_eq!(
             decode(HASH, &c),
-            Err(StateFormatError::UnsupportedVersion { found: 2 })
+            Err(StateFormatError::UnsupportedVersion {
+                found: FORMAT_VERSION + 1
+            })
         );
         assert_eq!(decode(HASH + 1, &s), Err(StateFormatError::WrongModel));
         assert!(matches!(

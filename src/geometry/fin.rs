@@ -235,17 +235,9 @@ impl From<FinError> for FinFileError {
 }
 
 /// A validated fin definition.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Fin {
     def: FinDefinition,
-}
-
-impl Default for Fin {
-    fn default() -> Self {
-        Self {
-            def: FinDefinition::default(),
-        }
-    }
 }
 
 fn open_positive(key: &'static str, value: f64) -> Result<(), FinError> {
@@ -522,7 +514,8 @@ mod tests {
 
     #[test]
     fn each_rule_names_its_key() {
-        let cases: Vec<(&str, Box<dyn Fn(&mut FinDefinition)>)> = vec![
+        type Mutation = Box<dyn Fn(&mut FinDefinition)>;
+        let cases: Vec<(&str, Mutation)> = vec![
             (
                 "planform.root_chord",
                 Box::new(|d| d.planform.root_chord = 0.0),

@@ -99,7 +99,7 @@ impl NormalModes {
             residuals = residuals_of(model, &omega, &shapes);
         }
         for (k, &residual) in residuals.iter().enumerate() {
-            if !(residual <= MODE_RESIDUAL_TOLERANCE) {
+            if residual.is_nan() || residual > MODE_RESIDUAL_TOLERANCE {
                 return Err(ModesError::Residual {
                     mode: k,
                     residual,
@@ -258,17 +258,19 @@ mod tests {
 
     /// Uniform square cantilever plate (one edge clamped, three free), side a, thickness h.
     fn square_plate(a: f64, h: f64, n: usize) -> FinDefinition {
-        let mut d = FinDefinition::default();
-        d.planform = crate::geometry::fin::Planform {
-            root_chord: a,
-            tip_chord: a,
-            span: a,
-            sweep_le: 0.0,
-        };
-        d.section = crate::geometry::fin::Section {
-            thickness: h,
-            le_bevel: 0.0,
-            te_bevel: 0.0,
+        let mut d = FinDefinition {
+            planform: crate::geometry::fin::Planform {
+                root_chord: a,
+                tip_chord: a,
+                span: a,
+                sweep_le: 0.0,
+            },
+            section: crate::geometry::fin::Section {
+                thickness: h,
+                le_bevel: 0.0,
+                te_bevel: 0.0,
+            },
+            ..FinDefinition::default()
         };
         d.material.poisson_ratio = 0.3;
         d.mesh.chordwise = n;
@@ -407,7 +409,7 @@ mod tests {
             def.planform.sweep_le = 5.0 * step as f64;
             let (model_s, next) = modes_of(def);
             let mut new_labels = labels.clone();
-            for k in 0..6 {
+            for (k, label) in new_labels.iter_mut().enumerate().take(6) {
                 let best = (0..8)
                     .max_by(|&a, &b| {
                         let mac = |j: usize| -> f64 {
@@ -419,7 +421,7 @@ mod tests {
                         mac(a).total_cmp(&mac(b))
                     })
                     .unwrap();
-                new_labels[k] = labels[best];
+                *label = labels[best];
             }
             labels = new_labels;
             prev = next;

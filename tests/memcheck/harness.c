@@ -258,7 +258,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s LIBRARY.so GUID [ROUNDS]\n", argv[0]);
         return 2;
     }
-    rounds = argc > 3 ? atoi(argv[3]) : 3;
+    rounds = argc > 3 ? atoi(argv[3]) : 10;
     lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!lib) {
         fprintf(stderr, "dlopen: %s\n", dlerror());

@@ -4,15 +4,18 @@
 # memcheck. Passes only with 0 errors and 0 definitely or indirectly lost bytes
 # (still-reachable and possibly-lost blocks of the Rust runtime are not errors).
 #
-#   bash tests/memcheck/run.sh [ROUNDS]     (default 3 rounds; installs valgrind if missing)
+#   bash tests/memcheck/run.sh [ROUNDS]     (default 10 rounds; installs valgrind if missing)
 #
 # The valgrind log is written to target/memcheck/valgrind.log; its summary lines are
 # printed at the end.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-rounds="${1:-3}"
+rounds="${1:-10}"
 if ! command -v valgrind >/dev/null; then
-    apt-get update -qq && apt-get install -y -qq valgrind >/dev/null
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq valgrind >/dev/null
 fi
 cargo build --release --lib -p aerofin
 mkdir -p target/memcheck
