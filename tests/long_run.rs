@@ -2,8 +2,8 @@
 //! in still air (q = 0), checking that memory stays steady and that the still-air modal
 //! energy E = Σᵢ ½(ẋᵢ² + ωᵢ² xᵢ²) does not drift beyond round-off.
 //!
-//! Ignored by default (160 µs per internal step on an idle core, so under 3 minutes; 452 s
-//! measured at nice 19 on the shared 2-core machine at a load of 6):
+//! Ignored by default (103 µs per internal step on a core of the 2-core machine, so under 2
+//! minutes):
 //!
 //! ```text
 //! cargo test --release --test long_run -- --ignored --nocapture
@@ -17,11 +17,12 @@
 //! structural damping, mode 1 started with a modal velocity of 1 s⁻¹, communication steps of
 //! 1 ms (8 internal steps of the default Δt = T_min/π² ≈ 0.13 ms each): 125 000 steps, 125 s
 //! of simulated time. One simulated hour at 1 ms (2.9·10⁷ internal steps) would take about
-//! 80 minutes here, so the 10⁶-step variant was chosen.
+//! 50 minutes here, so the 10⁶-step variant was chosen.
 //!
-//! Measured (once, release, shared machine): energy drift max |E/E0 − 1| = 1.2·10⁻¹³;
-//! VmRSS 3080 kB at the start, 8916 kB after the warm-up (model built, 1 % of the steps) and
-//! 8916 kB at every tenth of the run and at the end; VmHWM 8916 kB at the end.
+//! Measured (release, one core, the other busy): 10⁶ internal steps in 102.6 s; energy
+//! drift max |E/E0 − 1| = 1.2·10⁻¹³; VmRSS 3240 kB at the start, 9004 kB after the warm-up
+//! (model built, 1 % of the steps), at every tenth of the run and at the end; VmHWM 9004 kB
+//! at the end.
 //!
 //! In still air the loads vanish, the modes decouple, and the average-acceleration Newmark
 //! scheme (the trapezoidal rule) conserves each ½(ẋ² + ω²x²) exactly in exact arithmetic,
@@ -65,7 +66,7 @@ fn energy(m: &FinModel) -> f64 {
 }
 
 #[test]
-#[ignore = "long: 3 to 8 minutes in release; see the module documentation"]
+#[ignore = "long: about 2 minutes in release; see the module documentation"]
 fn million_internal_steps_in_still_air_keep_memory_and_energy() {
     let (rss_start, hwm_start) = memory_kb();
     let mut m = FinModel::new();

@@ -20,5 +20,5 @@ FMU=target/fmu/AeroelasticFin.fmu
 .venv/bin/python tests/cosim_master.py "$FMU" target/release/aerofin
 .venv/bin/python examples/quickstart.py "$FMU"
 .venv/bin/python -m pytest -q tests/test_examples.py
-bash tests/memcheck/run.sh 3
+bash tests/memcheck/run.sh
 bash fuzz/run_ci.sh 60

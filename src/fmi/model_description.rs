@@ -507,8 +507,9 @@ unless <code>solver.static_temperature</code> is set.</li>
 <li>Unsteady increments: local piston theory of order 1&ndash;3 about the SE state
 (coefficient sets Van Dyke/Donovan, Lighthill, NASTRAN, shock-corrected).</li>
 <li>Time marching: Newmark average acceleration (default &Delta;t = T<sub>min</sub>/&pi;&sup2;),
-strong coupling by quasi-Newton sub-iteration on the exact aerodynamic Jacobian (converges to
-the same solution as the fixed-point scheme); formulations modal (default), full order, and
+strong coupling by quasi-Newton sub-iteration on the exact aerodynamic Jacobian, stopped by the
+Hairer&ndash;Wanner error estimate of the updated iterate (the same solution as the fixed-point
+scheme to <code>solver.coupling_tolerance</code>); formulations modal (default), full order, and
 linearised (exact discretisation of the LTI system). Each <code>fmi2DoStep</code> sub-steps at
 most the internal &Delta;t with the inputs held; a step that fails is not committed.</li>
 <li>Stability: exact linearisation (forward-mode dual numbers) about the static equilibrium,
