@@ -4,7 +4,8 @@
     cargo run --release -p fmu-build                # target/fmu/AeroelasticFin.fmu
     cargo build --release -p aerofin-cli            # optional: the steady-load cross-check
     .venv/bin/python examples/missile_pitch_loop.py [--duration 1.0] [--mesh small]
-                     [--fmu target/fmu/AeroelasticFin.fmu] [--plot examples/missile_pitch_loop.png]
+                     [--thickness 0.003] [--fmu target/fmu/AeroelasticFin.fmu]
+                     [--plot examples/missile_pitch_loop.png]
 
 One instance of the AeroelasticFin FMU (FMPy low-level API, fmpy.fmi2.FMU2Slave) is stepped
 at a fixed communication step (1 ms) inside a pitch-plane loop:
@@ -29,11 +30,19 @@ with its own Newmark scheme.
 The constants are a generic statically stable tail-controlled missile at M = 2.5
 (not a particular vehicle): Z_α = 1.5 /s, Z_δ = 0.25 /s, M_α = −40 /s², M_q = −2 /s,
 M_δ = −120 /s²; K_p = 2, K_i = 6 /s, K_q = 0.2 s, δ_max = 20°; τ = 20 ms,
-k_act = 1000 N·m/rad. Command: an incidence step of 5° at t = 0.05 s.
+k_act = 1000 N·m/rad. Command: an incidence step of 2° at t = 0.05 s (`--alpha-cmd`).
+
+The fin is the default ATM planform with a 3 mm section (`--thickness`, the FMU parameter
+section.thickness) instead of the ATM wind-tunnel model's 2 mm, so that the loop stays
+inside the linear plate's validity (tip deflection below about 5 × thickness; the FMU logs a
+warning once when it is exceeded): here max |w| ≈ 11 mm against 15 mm. The flexible 2 mm
+ATM plate with a 5° step (`--thickness 0.002 --alpha-cmd 5`) deflects ~19 mm at the tip
+when settled and ~44 mm in the transient, far outside it.
 
 Printed and checked:
   * the settling time (2 % band of the step) of the loaded loop against the autopilot's
     requirement (0.4 s) and against the same loop without hinge load (the design response);
+  * the largest tip deflection against the linear plate's validity (5 × thickness);
   * the settled incidence and fin incidence, the hinge moment at the end, and its relative
     difference from `aerofin steady --json` (static aeroelastic equilibrium) at the settled
     fin incidence, if target/release/aerofin exists.
@@ -134,8 +143,10 @@ def main():
                     help="small: mesh.chordwise = 10, mesh.spanwise = 22 (fast)")
     ap.add_argument("--mach", type=float, default=2.5)
     ap.add_argument("--q", type=float, default=60e3, help="dynamic pressure [Pa] (default 60e3)")
-    ap.add_argument("--alpha-cmd", type=float, default=5.0, help="incidence step [deg] (default 5)")
+    ap.add_argument("--alpha-cmd", type=float, default=2.0, help="incidence step [deg] (default 2)")
     ap.add_argument("--step-time", type=float, default=0.05, help="time of the step [s]")
+    ap.add_argument("--thickness", type=float, default=3e-3,
+                    help="fin section thickness [m] (default 3e-3; the ATM wing: 2e-3)")
     ap.add_argument("--plot", default=os.path.join(HERE, "missile_pitch_loop.png"))
     args = ap.parse_args()
 
@@ -154,6 +165,7 @@ def main():
     if args.mesh == "small":
         mesh = (10, 22)
         fmu.setInteger([vr["mesh.chordwise"], vr["mesh.spanwise"]], list(mesh))
+    fmu.setReal([vr["section.thickness"]], [args.thickness])
     loop = Loop()
     in_vr = [vr["Mach"], vr["q"], vr["alpha"]]
     out_vr = [vr[o] for o in OUTPUTS]
@@ -207,16 +219,21 @@ def main():
     print(f"  {'ok  ' if ts <= SETTLING_REQUIREMENT else 'FAIL'} incidence settles within the autopilot's settling time")
     if min(rec["flutter_margin"]) <= 0:
         failures.append("flutter margin")
+    w_max, w_valid = float(np.max(np.abs(rec["tip_deflection"]))), 5 * args.thickness
+    print(f"  tip deflection         max |w| {w_max * 1e3:.2f} mm, linear-plate validity 5 t = {w_valid * 1e3:g} mm "
+          f"({'inside' if w_max <= w_valid else 'OUTSIDE: the FMU logged a warning'})")
 
     if os.path.exists(args.cli):
         with tempfile.TemporaryDirectory() as tmp:
             cmd = [args.cli, "steady", "--mach", repr(args.mach), "--q", repr(args.q),
                    "--alpha", repr(math.degrees(af_end)), "--json"]
+            definition = {"section": {"thickness": args.thickness}}
             if mesh:
-                fin = os.path.join(tmp, "fin.json")
-                with open(fin, "w") as f:
-                    json.dump({"mesh": {"chordwise": mesh[0], "spanwise": mesh[1]}}, f)
-                cmd += ["--fin", fin]
+                definition["mesh"] = {"chordwise": mesh[0], "spanwise": mesh[1]}
+            fin = os.path.join(tmp, "fin.json")
+            with open(fin, "w") as f:
+                json.dump(definition, f)
+            cmd += ["--fin", fin]
             steady = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
         rel = abs(h_end - steady["hinge_moment"]) / abs(steady["hinge_moment"])
         ok = rel <= HINGE_TOLERANCE
@@ -237,10 +254,14 @@ def main():
     ax[0].set_ylabel("angle [deg]")
     ax[0].legend(fontsize=8, loc="right")
     ax[0].set_title(f"Pitch loop with the AeroelasticFin FMU, M = {args.mach}, q = {args.q / 1e3:g} kPa, "
-                    f"settling {ts:.3f} s")
+                    f"t = {args.thickness * 1e3:g} mm\nincidence step {args.alpha_cmd:g}°, settling {ts:.3f} s")
     ax[1].plot(t, rec["hinge_moment"])
     ax[1].set_ylabel("hinge moment [N·m]")
-    ax[2].plot(t, rec["tip_deflection"] * 1e3)
+    ax[2].plot(t, rec["tip_deflection"] * 1e3, label="tip deflection")
+    for sign in (1, -1):
+        ax[2].axhline(sign * 5 * args.thickness * 1e3, color="grey", ls=":",
+                      label="linear-plate validity ±5 t" if sign > 0 else None)
+    ax[2].legend(fontsize=8, loc="right")
     ax[2].set_ylabel("tip deflection [mm]")
     ax[3].plot(t, rec["flutter_margin"])
     ax[3].set_ylabel("flutter margin [1]")

@@ -426,8 +426,9 @@ impl FinModel {
                     "tip deflection {w:.4e} m at t = {} s exceeds {LINEAR_VALIDITY_THICKNESS_MULTIPLE} \
                      x section.thickness = {limit:.4e} m: the linear (small-deflection) plate \
                      model is outside its validity (membrane stiffening is neglected), so the \
-                     response from here on is that of the linear-plate model; typical after \
-                     flutter onset (flutter_margin < 0). Logged once per instance.",
+                     response from here on is that of the linear-plate model (beyond flutter \
+                     onset, or a static load too large for this fin: lower incidence or q, or a \
+                     stiffer section). Logged once per instance.",
                     o.time
                 ),
             );

@@ -74,6 +74,7 @@ def test_missile_pitch_loop(tmp_path, fmu):
     out = run(["examples/missile_pitch_loop.py", "--fmu", fmu, "--mesh", "small", "--duration", "0.5",
                "--plot", str(png)])
     assert "settling time" in out and "FAIL" not in out
+    assert "(inside)" in out, "the default loop should stay inside the linear plate's validity"
     check_png(png)
 
 

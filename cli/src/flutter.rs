@@ -132,7 +132,7 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         return print_json(&report);
     }
     let mut s = format!(
-        "flutter analysis at M = {}, alpha = {} deg, q in [{}, {}] Pa ({} sweep points)\n",
+        "flutter analysis at M = {}, alpha = {} deg, q in [{:.1}, {:.1}] Pa ({} sweep points)\n",
         args.mach, args.alpha, p.q_min, p.q_max, p.steps
     );
     match (r.q_flutter, r.frequency_hz, r.coupling_modes) {
