@@ -12,19 +12,19 @@ pub const GAMMA: f64 = 1.4;
 /// Specific gas constant of air R [J/(kg·K)] (physics.md §4.1).
 pub const GAS_CONSTANT: f64 = 287.05;
 
-/// Largest incidence magnitude accepted [rad] (the strip method is meaningless beyond).
+/// Largest incidence magnitude accepted \[rad\] (the strip method is meaningless beyond).
 pub const MAX_INCIDENCE_RAD: f64 = std::f64::consts::FRAC_PI_4;
 
 /// A flight condition as the user gives it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowCondition {
-    /// Free-stream Mach number M∞ [1] (> 1).
+    /// Free-stream Mach number M∞ \[1\] (> 1).
     pub mach: f64,
-    /// Dynamic pressure q∞ [Pa] (≥ 0).
+    /// Dynamic pressure q∞ \[Pa\] (≥ 0).
     pub dynamic_pressure: f64,
-    /// Incidence α [rad], positive nose up.
+    /// Incidence α \[rad\], positive nose up.
     pub alpha: f64,
-    /// Static temperature T∞ [K]; `None`: the standard atmosphere at P∞.
+    /// Static temperature T∞ \[K\]; `None`: the standard atmosphere at P∞.
     pub static_temperature: Option<f64>,
 }
 
@@ -32,13 +32,13 @@ pub struct FlowCondition {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FreeStream {
     pub mach: f64,
-    /// q∞ [Pa].
+    /// q∞ \[Pa\].
     pub dynamic_pressure: f64,
-    /// α [rad].
+    /// α \[rad\].
     pub alpha: f64,
-    /// P∞ [Pa].
+    /// P∞ \[Pa\].
     pub pressure: f64,
-    /// T∞ [K].
+    /// T∞ \[K\].
     pub temperature: f64,
     /// ρ∞ [kg/m³].
     pub density: f64,

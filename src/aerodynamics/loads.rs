@@ -58,7 +58,7 @@ pub struct AeroSettings {
 }
 
 /// Integration weights of one segment (between chordwise nodes k and k + 1) of one strip,
-/// including the strip's spanwise trapezoidal width b_j [m].
+/// including the strip's spanwise trapezoidal width b_j \[m\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct SegmentWeights {
     /// 1/Δx [1/m].
@@ -77,16 +77,16 @@ struct SegmentWeights {
 pub struct AeroModel {
     n_c: usize,
     n_s: usize,
-    /// Node thickness [m] (mesh order).
+    /// Node thickness \[m\] (mesh order).
     thickness: Vec<f64>,
     /// Per strip and segment (strip-major), the integration weights.
     segments: Vec<SegmentWeights>,
-    /// Per element, ∫ N_a N_b dA (row-major 4 × 4) [m²].
+    /// Per element, ∫ N_a N_b dA (row-major 4 × 4) \[m²\].
     element_load: Vec<[f64; 16]>,
-    /// Reference area S_ref [m²] and length c̄ [m].
+    /// Reference area S_ref \[m²\] and length c̄ \[m\].
     pub reference_area: f64,
     pub reference_length: f64,
-    /// Hinge-line position x_h [m].
+    /// Hinge-line position x_h \[m\].
     pub hinge_x: f64,
     pub settings: AeroSettings,
 }
@@ -94,9 +94,9 @@ pub struct AeroModel {
 /// Force and moment resultants [N, N·m].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Resultants<T> {
-    /// Normal force along +z [N].
+    /// Normal force along +z \[N\].
     pub normal_force: T,
-    /// Axial force along +x [N].
+    /// Axial force along +x \[N\].
     pub axial_force: T,
     /// Pitching moment about the root leading edge, nose up [N·m].
     pub pitching_moment: T,
@@ -119,15 +119,15 @@ pub struct Coefficients {
 #[derive(Clone, Debug)]
 pub struct AeroWorkspace<T> {
     /// Per march chain (a surface of a strip; [`MAX_CHAINS`] at once): the node heights
-    /// z [m], the segment slopes σ = dz/dx [1], the tangents of the turns at the nodes
-    /// [1] and the segment flows.
+    /// z \[m\], the segment slopes σ = dz/dx \[1\], the tangents of the turns at the nodes
+    /// \[1\] and the segment flows.
     z: Vec<T>,
     slope: Vec<T>,
     turn: Vec<T>,
     flow: Vec<SegmentFlow<T>>,
-    /// Net transverse pressure Δp at each node [Pa].
+    /// Net transverse pressure Δp at each node \[Pa\].
     pub dp: Vec<T>,
-    /// Transverse force on the w DOF of each off-root node [N] (node − n_c − 1).
+    /// Transverse force on the w DOF of each off-root node \[N\] (node − n_c − 1).
     pub forces: Vec<T>,
 }
 
@@ -211,7 +211,7 @@ impl AeroModel {
         }
     }
 
-    /// Loads for nodal transverse displacements `w` [m] and velocities `wdot` [m/s] (one
+    /// Loads for nodal transverse displacements `w` \[m\] and velocities `wdot` [m/s] (one
     /// per mesh node; root nodes zero). Fills `ws.dp` and `ws.forces` and returns the
     /// resultants. Allocation-free.
     pub fn evaluate<T: Scalar>(

@@ -54,9 +54,9 @@ impl fmt::Display for PistonOrder {
     }
 }
 
-/// The LPT pressure increment P_PT [Pa] at one surface point.
+/// The LPT pressure increment P_PT \[Pa\] at one surface point.
 ///
-/// `p_se` [Pa], `a_se` [m/s], `mach_se` [1]: local SE state; `w0`, `w1` [m/s]: steady and
+/// `p_se` \[Pa\], `a_se` [m/s], `mach_se` \[1\]: local SE state; `w0`, `w1` [m/s]: steady and
 /// unsteady downwash (positive into the flow). For the shock-corrected coefficient set,
 /// the compression c3 is used when the total downwash w0 + w1 is into the flow.
 #[inline]
@@ -75,8 +75,8 @@ pub fn piston_increment<T: Scalar>(
     piston_increment_normalised(p_se, mach_se, w0 * inv_a, w1 * inv_a, order, set, gamma)
 }
 
-/// [`piston_increment`] in piston Mach numbers u0 = w0/a, u1 = w1/a [1]:
-/// P_PT = γ P_SE [c1 u1 + c2 (2 u0 u1 + u1²) + c3 (3 u0² u1 + 3 u0 u1² + u1³)] [Pa]
+/// [`piston_increment`] in piston Mach numbers u0 = w0/a, u1 = w1/a \[1\]:
+/// P_PT = γ P_SE [c1 u1 + c2 (2 u0 u1 + u1²) + c3 (3 u0² u1 + 3 u0 u1² + u1³)] \[Pa\]
 /// (terms kept per `order`; c_i at `mach_se`).
 #[inline]
 pub fn piston_increment_normalised<T: Scalar>(

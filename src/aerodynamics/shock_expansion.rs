@@ -62,9 +62,9 @@ pub struct SegmentFlow<T> {
 /// The limit an out-of-envelope turn violates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EnvelopeLimit {
-    /// Compression beyond the detachment angle δ_max [rad].
+    /// Compression beyond the detachment angle δ_max \[rad\].
     Detached { delta_max_rad: f64 },
-    /// Expansion beyond the Prandtl–Meyer maximum ν_max [rad].
+    /// Expansion beyond the Prandtl–Meyer maximum ν_max \[rad\].
     MaximumTurn { nu_max_rad: f64 },
     /// Local Mach number not above 1.
     Subsonic,
@@ -82,7 +82,7 @@ pub struct OutOfEnvelope {
     pub node: usize,
     /// Local Mach number upstream of the turn.
     pub mach: f64,
-    /// Turn δ [rad], positive into the flow.
+    /// Turn δ \[rad\], positive into the flow.
     pub delta_rad: f64,
     pub limit: EnvelopeLimit,
 }
@@ -121,9 +121,9 @@ impl fmt::Display for OutOfEnvelope {
 
 impl std::error::Error for OutOfEnvelope {}
 
-/// Marches the surface with node stations `x` [m] and heights `z` [m] (n + 1 nodes) in a
-/// free stream of Mach `mach_inf` at incidence `alpha` [rad]. Writes the n segment slopes
-/// dz/dx = tan φ_k [1] to `slope` and the segment flows to `flow` ([`march_slopes`]).
+/// Marches the surface with node stations `x` \[m\] and heights `z` \[m\] (n + 1 nodes) in a
+/// free stream of Mach `mach_inf` at incidence `alpha` \[rad\]. Writes the n segment slopes
+/// dz/dx = tan φ_k \[1\] to `slope` and the segment flows to `flow` ([`march_slopes`]).
 /// Allocation-free.
 #[allow(clippy::too_many_arguments)]
 pub fn march<T: Scalar>(

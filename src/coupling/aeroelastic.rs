@@ -182,7 +182,7 @@ impl AeroelasticModel {
         Ok((q0, r0.expect("at least one direction")))
     }
 
-    /// Displacement w [m] at the tip (leading edge, mid-chord, trailing edge) and the tip
+    /// Displacement w \[m\] at the tip (leading edge, mid-chord, trailing edge) and the tip
     /// twist [rad, nose up] for modal coordinates x. Mid-chord is interpolated linearly
     /// between the two tip nodes around it.
     pub fn tip_response(&self, x: &[f64]) -> TipResponse {
@@ -204,7 +204,7 @@ impl AeroelasticModel {
     }
 }
 
-/// Tip deflections [m] and twist [rad].
+/// Tip deflections \[m\] and twist \[rad\].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct TipResponse {
     pub mid_chord: f64,

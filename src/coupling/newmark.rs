@@ -50,7 +50,7 @@ pub const BETA_N: f64 = 0.25;
 /// Settings of the coupled time step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NewmarkParams {
-    /// Time step [s].
+    /// Time step \[s\].
     pub dt: f64,
     /// Relative tolerance on the acceleration update.
     pub tolerance: f64,
@@ -363,7 +363,7 @@ pub struct FullNewmark {
 #[derive(Clone, Debug)]
 struct NodalLoads {
     ws: AeroWorkspace<f64>,
-    /// Nodal w [m] and ẇ [m/s] of every node (0 on the clamp).
+    /// Nodal w \[m\] and ẇ [m/s] of every node (0 on the clamp).
     w: Vec<f64>,
     wdot: Vec<f64>,
 }
@@ -396,7 +396,7 @@ impl NodalLoads {
     }
 }
 
-/// Modal structural damping force C v = M Φ diag(2ζω) Φᵀ M v [N] into `out` (overwritten).
+/// Modal structural damping force C v = M Φ diag(2ζω) Φᵀ M v \[N\] into `out` (overwritten).
 fn damping_force(model: &AeroelasticModel, zeta: f64, mass: &[f64], v: &[f64], out: &mut [f64]) {
     out.iter_mut().for_each(|o| *o = 0.0);
     if zeta == 0.0 {

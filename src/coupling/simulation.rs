@@ -26,11 +26,11 @@ use std::sync::Arc;
 
 /// Mach-number change that triggers a new flutter analysis.
 pub const FLUTTER_MACH_TOLERANCE: f64 = 0.01;
-/// Incidence change that triggers a new flutter analysis [rad] (0.5°).
+/// Incidence change that triggers a new flutter analysis \[rad\] (0.5°).
 pub const FLUTTER_ALPHA_TOLERANCE_RAD: f64 = 8.726_646_259_971_648e-3;
-/// Sea-level pressure of the 1976 U.S. Standard Atmosphere [Pa].
+/// Sea-level pressure of the 1976 U.S. Standard Atmosphere \[Pa\].
 const SEA_LEVEL_PRESSURE: f64 = 101_325.0;
-/// Dynamic-pressure range of the flutter search [Pa].
+/// Dynamic-pressure range of the flutter search \[Pa\].
 pub const FLUTTER_Q_MAX: f64 = 500e3;
 
 /// Time-domain formulation.
@@ -52,13 +52,13 @@ pub struct SimulationSettings {
     pub aero: AeroSettings,
     /// Modal structural damping ratio ζ_s.
     pub structural_damping: f64,
-    /// Internal time step [s]; 0: T_min/π².
+    /// Internal time step \[s\]; 0: T_min/π².
     pub dt: f64,
     pub coupling_tolerance: f64,
     pub max_coupling_iterations: usize,
     /// Start at the static equilibrium (true) or undeformed.
     pub start_at_equilibrium: bool,
-    /// Static temperature [K]; None: standard atmosphere.
+    /// Static temperature \[K\]; None: standard atmosphere.
     pub static_temperature: Option<f64>,
     /// Initial modal velocity disturbance [1/s] of mode `perturb_mode` (1-based).
     pub initial_modal_velocity: f64,
@@ -86,9 +86,9 @@ impl Default for SimulationSettings {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inputs {
     pub mach: f64,
-    /// Dynamic pressure [Pa].
+    /// Dynamic pressure \[Pa\].
     pub q: f64,
-    /// Incidence [rad].
+    /// Incidence \[rad\].
     pub alpha: f64,
 }
 
@@ -97,7 +97,7 @@ pub struct Inputs {
 pub struct FlutterOutputs {
     /// 1 − q/q_F (1 when no flutter below [`FLUTTER_Q_MAX`]).
     pub margin: f64,
-    /// q_F [Pa] (0 when none found).
+    /// q_F \[Pa\] (0 when none found).
     pub q_flutter: f64,
     pub frequency_hz: f64,
     /// Normalised ZW margin of the coupling pair at the current q.
@@ -363,12 +363,12 @@ impl Simulation {
         &self.model
     }
 
-    /// Internal time step [s].
+    /// Internal time step \[s\].
     pub fn dt(&self) -> f64 {
         self.dt
     }
 
-    /// Current time [s].
+    /// Current time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }
@@ -470,7 +470,7 @@ impl Simulation {
             .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))
     }
 
-    /// Advances by `h` [s] in sub-steps of at most Δt. Transactional.
+    /// Advances by `h` \[s\] in sub-steps of at most Δt. Transactional.
     pub fn advance(&mut self, h: f64) -> Result<(), SimulationError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(SimulationError::Setting {

@@ -38,7 +38,7 @@ pub struct Linearisation {
 pub struct AeroelasticMode {
     /// Eigenvalue λ = σ + i ω_d [1/s] (the member of the pair with ω_d ≥ 0).
     pub eigenvalue: Complex<f64>,
-    /// Damped frequency ω_d / 2π [Hz].
+    /// Damped frequency ω_d / 2π \[Hz\].
     pub frequency_hz: f64,
     /// Damping ratio ζ = −σ / |λ|.
     pub damping_ratio: f64,
@@ -225,7 +225,7 @@ pub fn zimmerman_weissenburger(a: Complex<f64>, b: Complex<f64>) -> f64 {
 /// Settings of the flutter search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlutterParams {
-    /// Sweep range of dynamic pressure [Pa] and number of sweep points.
+    /// Sweep range of dynamic pressure \[Pa\] and number of sweep points.
     pub q_min: f64,
     pub q_max: f64,
     pub steps: usize,
@@ -233,7 +233,7 @@ pub struct FlutterParams {
     pub q_tolerance: f64,
     /// Modal structural damping ratio ζ_s.
     pub structural_damping: f64,
-    /// Static temperature [K] (None: standard atmosphere at each P∞).
+    /// Static temperature \[K\] (None: standard atmosphere at each P∞).
     pub static_temperature: Option<f64>,
     pub equilibrium: EquilibriumParams,
 }
@@ -267,13 +267,13 @@ pub struct SweepPoint {
 pub struct FlutterResult {
     pub mach: f64,
     pub alpha: f64,
-    /// Flutter dynamic pressure [Pa] (None: stable over the range).
+    /// Flutter dynamic pressure \[Pa\] (None: stable over the range).
     pub q_flutter: Option<f64>,
-    /// Flutter frequency [Hz].
+    /// Flutter frequency \[Hz\].
     pub frequency_hz: Option<f64>,
     /// The (tracked, 0-based) mode that goes unstable and its coalescence partner.
     pub coupling_modes: Option<(usize, usize)>,
-    /// Where the ZW margin of the coupling pair crosses zero [Pa].
+    /// Where the ZW margin of the coupling pair crosses zero \[Pa\].
     pub q_zw_zero: Option<f64>,
     pub sweep: Vec<SweepPoint>,
 }
@@ -348,7 +348,7 @@ impl<'a> FlutterAnalysis<'a> {
     ///   root; the converged equilibrium is the same to its tolerance), falling back to the
     ///   bracket's lower end if Newton fails from there.
     /// * ZW zero: the margin of the pair (k, partner) vanishes exactly where Re λ_k = 0
-    ///   (eq. 2.53 with σ₁ = 0 reduces to [A]² − [A]²), so when its first sign change in
+    ///   (eq. 2.53 with σ₁ = 0 reduces to \[A\]² − \[A\]²), so when its first sign change in
     ///   the sweep lies in the bracket's interval and it has opposite signs at the two ends
     ///   of the final Re λ_k bracket, that bracket (width ≤ `q_tolerance`) is its zero's
     ///   bracket and q_ZW is its end with ZW ≤ 0. Otherwise Brent on the margin over its

@@ -71,7 +71,7 @@
 //! the time of the envelope's peak.
 //!
 //! Two envelopes are offered ([`EnvelopeMethod`]):
-//! * analytic signal: E = |y + i H[y]|, H the discrete Hilbert transform (DFT, zero the
+//! * analytic signal: E = |y + i H\[y\]|, H the discrete Hilbert transform (DFT, zero the
 //!   negative frequencies, double the positive ones; Bluestein's algorithm for any N). The
 //!   DFT treats the record as periodic, so E carries Gibbs ripple near both ends where
 //!   y(0) ≠ y(t_max); the centroid integral uses the trapezoidal rule on the samples.
@@ -271,7 +271,7 @@ pub struct Fmds {
     pub normalised: f64,
     pub ar: ArModel,
     pub jury: JuryConditions,
-    /// Sampling interval of the record [s].
+    /// Sampling interval of the record \[s\].
     pub dt: f64,
     /// Roots z_i of P(z), and the continuous eigenvalues λ_i = ln z_i / Δt [1/s], sorted by
     /// |Im λ| (conjugates adjacent, Im ≥ 0 first).
@@ -279,7 +279,7 @@ pub struct Fmds {
     pub eigenvalues: [Complex<f64>; 4],
 }
 
-/// FMDS of a record sampled at `dt` [s] (module notes).
+/// FMDS of a record sampled at `dt` \[s\] (module notes).
 pub fn fmds(y: &[f64], dt: f64) -> Result<Fmds, TimeHistoryError> {
     check(y, dt, 9)?;
     let ar = fit_ar4(y)?;
@@ -416,7 +416,7 @@ pub fn idft(x: &[Complex<f64>]) -> Vec<Complex<f64>> {
     dft(&conj).into_iter().map(|v| v.conj() / n).collect()
 }
 
-/// The discrete analytic signal y + i H[y] (Marple, IEEE Trans. Signal Process. 47, 1999):
+/// The discrete analytic signal y + i H\[y\] (Marple, IEEE Trans. Signal Process. 47, 1999):
 /// DFT, keep X₀ (and X_{N/2} for even N), double 0 < k < N/2, zero the rest, inverse DFT.
 pub fn analytic_signal(y: &[f64]) -> Vec<Complex<f64>> {
     let n = y.len();
@@ -435,7 +435,7 @@ pub fn analytic_signal(y: &[f64]) -> Vec<Complex<f64>> {
     idft(&spec)
 }
 
-/// The analytic-signal envelope |y + i H[y]| of every sample.
+/// The analytic-signal envelope |y + i H\[y\]| of every sample.
 pub fn analytic_envelope(y: &[f64]) -> Vec<f64> {
     analytic_signal(y).into_iter().map(|z| z.norm()).collect()
 }
@@ -444,7 +444,7 @@ pub fn analytic_envelope(y: &[f64]) -> Vec<f64> {
 // Peaks, growth rate
 // ---------------------------------------------------------------------------------------
 
-/// One half-cycle peak: time [s] from the first sample and |y| there.
+/// One half-cycle peak: time \[s\] from the first sample and |y| there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Peak {
     pub time: f64,
@@ -454,7 +454,7 @@ pub struct Peak {
 /// The peaks of the complete half-cycles of `y` (between successive sign changes; the
 /// partial half-cycles before the first and after the last change are dropped), each the
 /// largest |y| refined by the parabola through it and its neighbours; and the interpolated
-/// times of the sign changes [s].
+/// times of the sign changes \[s\].
 pub fn half_cycle_peaks(y: &[f64], dt: f64) -> Result<(Vec<Peak>, Vec<f64>), TimeHistoryError> {
     check(y, dt, 3)?;
     let positive = |v: f64| v >= 0.0;
@@ -506,17 +506,17 @@ pub struct GrowthRate {
     pub sigma: f64,
     /// Standard error of σ from the fit residuals [1/s] (0 for an exact fit).
     pub sigma_std_error: f64,
-    /// Damped frequency from the sign changes in the window [Hz].
+    /// Damped frequency from the sign changes in the window \[Hz\].
     pub frequency_hz: f64,
     /// ζ = −σ / √(σ² + ω_d²).
     pub damping_ratio: f64,
     /// Peaks used.
     pub peaks: usize,
-    /// Window [s] (from the first sample).
+    /// Window \[s\] (from the first sample).
     pub window: (f64, f64),
 }
 
-/// Envelope growth-rate fit over `window` = [t₀, t₁] [s] (module notes).
+/// Envelope growth-rate fit over `window` = [t₀, t₁] \[s\] (module notes).
 pub fn growth_rate(y: &[f64], dt: f64, window: (f64, f64)) -> Result<GrowthRate, TimeHistoryError> {
     let (t0, t1) = window;
     if !(t0.is_finite() && t1.is_finite() && t1 > t0) {
@@ -580,7 +580,7 @@ pub fn growth_rate(y: &[f64], dt: f64, window: (f64, f64)) -> Result<GrowthRate,
 /// How the envelope is formed (module notes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum EnvelopeMethod {
-    /// |y + i H[y]| over the whole record.
+    /// |y + i H\[y\]| over the whole record.
     #[default]
     Analytic,
     /// Half-cycle peaks joined log-linearly, from the first to the last peak.
@@ -592,12 +592,12 @@ pub enum EnvelopeMethod {
 pub struct ShapeParameter {
     /// S* = t_max / t̄ − 2 (> 0 stable, 0 neutral, < 0 unstable).
     pub s_star: f64,
-    /// Record length t_max [s] and envelope centroid t̄ [s], both from the record start.
+    /// Record length t_max \[s\] and envelope centroid t̄ \[s\], both from the record start.
     pub t_max: f64,
     pub centroid: f64,
 }
 
-/// S* of a record sampled at `dt` [s] (module notes).
+/// S* of a record sampled at `dt` \[s\] (module notes).
 pub fn shape_parameter(
     y: &[f64],
     dt: f64,

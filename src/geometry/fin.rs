@@ -24,13 +24,13 @@ pub const MAX_SWEEP_DEG: f64 = 80.0;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Planform {
-    /// Root chord c_r [m].
+    /// Root chord c_r \[m\].
     pub root_chord: f64,
-    /// Tip chord c_t [m].
+    /// Tip chord c_t \[m\].
     pub tip_chord: f64,
-    /// Span b, root to tip [m].
+    /// Span b, root to tip \[m\].
     pub span: f64,
-    /// Leading-edge sweep Λ_LE [deg].
+    /// Leading-edge sweep Λ_LE \[deg\].
     pub sweep_le: f64,
 }
 
@@ -38,11 +38,11 @@ pub struct Planform {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Section {
-    /// Thickness t of the flat [m].
+    /// Thickness t of the flat \[m\].
     pub thickness: f64,
-    /// Streamwise length of the leading-edge bevel l_LE [m] (0: blunt uniform plate).
+    /// Streamwise length of the leading-edge bevel l_LE \[m\] (0: blunt uniform plate).
     pub le_bevel: f64,
-    /// Streamwise length of the trailing-edge bevel l_TE [m].
+    /// Streamwise length of the trailing-edge bevel l_TE \[m\].
     pub te_bevel: f64,
 }
 
@@ -50,9 +50,9 @@ pub struct Section {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Material {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub youngs_modulus: f64,
-    /// Poisson's ratio ν [1].
+    /// Poisson's ratio ν \[1\].
     pub poisson_ratio: f64,
     /// Density ρ [kg/m³].
     pub density: f64,
@@ -68,12 +68,12 @@ pub struct MeshDensity {
     pub spanwise: usize,
 }
 
-/// Hinge line of the all-moving fin: spanwise axis (parallel to y) at x = `x_root` [m]
+/// Hinge line of the all-moving fin: spanwise axis (parallel to y) at x = `x_root` \[m\]
 /// from the root leading edge.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Hinge {
-    /// Hinge-line position aft of the root leading edge [m].
+    /// Hinge-line position aft of the root leading edge \[m\].
     pub x_root: f64,
 }
 
@@ -380,25 +380,25 @@ impl Fin {
         &self.def
     }
 
-    /// Chord at spanwise station y [m].
+    /// Chord at spanwise station y \[m\].
     pub fn chord_at(&self, y: f64) -> f64 {
         let p = &self.def.planform;
         p.root_chord + (p.tip_chord - p.root_chord) * y / p.span
     }
 
-    /// Leading-edge x at spanwise station y [m].
+    /// Leading-edge x at spanwise station y \[m\].
     pub fn leading_edge_at(&self, y: f64) -> f64 {
         y * self.def.planform.sweep_le.to_radians().tan()
     }
 
-    /// Planform area S_ref = b (c_r + c_t)/2 [m²] (reference area of the coefficients).
+    /// Planform area S_ref = b (c_r + c_t)/2 \[m²\] (reference area of the coefficients).
     pub fn planform_area(&self) -> f64 {
         let p = &self.def.planform;
         0.5 * p.span * (p.root_chord + p.tip_chord)
     }
 
     /// Mean aerodynamic chord of the trapezoid, c̄ = (2/3) c_r (1 + λ + λ²)/(1 + λ),
-    /// λ = c_t/c_r [m] (reference length of the moment coefficients).
+    /// λ = c_t/c_r \[m\] (reference length of the moment coefficients).
     pub fn mean_aerodynamic_chord(&self) -> f64 {
         let p = &self.def.planform;
         let l = p.tip_chord / p.root_chord;
@@ -415,7 +415,7 @@ impl Fin {
     }
 }
 
-/// Root lengths of the (leading-edge bevel, flat, trailing-edge bevel) regions [m].
+/// Root lengths of the (leading-edge bevel, flat, trailing-edge bevel) regions \[m\].
 fn chord_regions(def: &FinDefinition) -> [f64; 3] {
     let s = &def.section;
     [

@@ -17,11 +17,11 @@ pub struct Mesh {
     pub n_c: usize,
     /// Elements along the span.
     pub n_s: usize,
-    /// Node x [m] (body axes, origin at the root leading edge).
+    /// Node x \[m\] (body axes, origin at the root leading edge).
     pub x: Vec<f64>,
-    /// Node y [m].
+    /// Node y \[m\].
     pub y: Vec<f64>,
-    /// Section thickness at the node [m].
+    /// Section thickness at the node \[m\].
     pub thickness: Vec<f64>,
 }
 

@@ -21,9 +21,9 @@ pub struct StructuralModel {
     pub stiffness: SymmetricMatrix,
     /// Lumped (diagonal) mass of the free DOF [kg, kg·m²].
     pub mass: Vec<f64>,
-    /// Total mass of the fin including the clamped root nodes' share [kg].
+    /// Total mass of the fin including the clamped root nodes' share \[kg\].
     pub total_mass: f64,
-    /// Per element, the consistent load matrix ∫ N_a N_b dA [m²] (row-major 4 × 4).
+    /// Per element, the consistent load matrix ∫ N_a N_b dA \[m²\] (row-major 4 × 4).
     pub element_load: Vec<[f64; 16]>,
 }
 
@@ -89,7 +89,7 @@ impl StructuralModel {
     }
 
     /// Consistent nodal forces on the free w DOF of a nodal transverse pressure field
-    /// `dp` [Pa] (one value per mesh node, bilinear on elements): `f_w = ∫ Nᵀ Δp dA` [N],
+    /// `dp` \[Pa\] (one value per mesh node, bilinear on elements): `f_w = ∫ Nᵀ Δp dA` \[N\],
     /// added into `forces` (length [`Self::dof_count`]). Allocation-free.
     pub fn add_pressure_forces(&self, dp: &[f64], forces: &mut [f64]) {
         let mesh = &self.mesh;

@@ -32,16 +32,16 @@ pub type ElementMatrix = SMatrix<f64, ELEMENT_DOF, ELEMENT_DOF>;
 /// Isotropic linear-elastic plate material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateMaterial {
-    /// Young's modulus E [Pa].
+    /// Young's modulus E \[Pa\].
     pub youngs_modulus: f64,
-    /// Poisson's ratio ν [1].
+    /// Poisson's ratio ν \[1\].
     pub poisson_ratio: f64,
     /// Density ρ [kg/m³].
     pub density: f64,
 }
 
-/// One quadrilateral: corner coordinates [m] counter-clockwise seen from +z, and corner
-/// thicknesses [m].
+/// One quadrilateral: corner coordinates \[m\] counter-clockwise seen from +z, and corner
+/// thicknesses \[m\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateElement {
     pub x: [f64; 4],
@@ -97,7 +97,7 @@ impl PlateElement {
         (0..4).map(|a| n[a] * self.t[a]).sum()
     }
 
-    /// Element area [m²].
+    /// Element area \[m²\].
     pub fn area(&self) -> f64 {
         gauss_2x2().map(|(xi, eta)| self.point(xi, eta).det_j).sum()
     }
@@ -172,7 +172,7 @@ impl PlateElement {
         m
     }
 
-    /// Consistent load matrix L_ab = ∫ N_a N_b dA [m²]: the nodal transverse forces of a
+    /// Consistent load matrix L_ab = ∫ N_a N_b dA \[m²\]: the nodal transverse forces of a
     /// bilinear pressure field with nodal values p_b are f_a = Σ_b L_ab p_b. 2 × 2 Gauss is
     /// exact for it on any bilinear quadrilateral.
     pub fn load_matrix(&self) -> SMatrix<f64, 4, 4> {

@@ -124,7 +124,7 @@ impl NormalModes {
         self.omega.len()
     }
 
-    /// Natural frequencies f_k = ω_k / 2π [Hz].
+    /// Natural frequencies f_k = ω_k / 2π \[Hz\].
     pub fn frequencies_hz(&self) -> Vec<f64> {
         self.omega
             .iter()
