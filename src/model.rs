@@ -228,7 +228,7 @@ impl FinModel {
         let outputs = sim.outputs();
         let frequencies_hz = sim.model().modes.frequencies_hz();
         let mass = sim.model().structure.total_mass;
-        if !(outputs_finite(&outputs)
+        if !(outputs.is_finite()
             && mass.is_finite()
             && frequencies_hz.iter().all(|f| f.is_finite()))
         {
@@ -381,27 +381,6 @@ fn check_stored_value(v: &variables::Variable, value: Value) -> Result<(), Strin
     Ok(())
 }
 
-/// Whether every output value is finite.
-fn outputs_finite(o: &Outputs) -> bool {
-    let c = &o.coefficients;
-    [
-        o.tip_deflection,
-        o.tip_le_deflection,
-        o.tip_te_deflection,
-        o.tip_twist,
-        o.hinge_moment,
-        c.cn,
-        c.ca,
-        c.cm,
-        c.cl,
-        c.cd,
-        c.ch,
-    ]
-    .iter()
-    .chain(&o.x)
-    .all(|v| v.is_finite())
-}
-
 impl FinModel {
     /// The running simulation (after `fmi2ExitInitializationMode`), read-only, for tests
     /// and diagnostics (e.g. the modal velocities of the still-air energy check in
@@ -503,7 +482,7 @@ impl CoSimModel for FinModel {
                     }
                 })?;
                 let outputs = sim.outputs();
-                if !outputs_finite(&outputs) {
+                if !outputs.is_finite() {
                     let _ = sim.read_state(&self.rollback);
                     return Err(ModelError::discard(format!(
                         "{name} = {value}: the outputs at this flight condition would not be \
@@ -612,7 +591,7 @@ impl CoSimModel for FinModel {
         sim.write_state(&mut self.rollback);
         sim.advance(h).map_err(step_error)?;
         let outputs = sim.outputs();
-        if !outputs_finite(&outputs) {
+        if !outputs.is_finite() {
             // Roll back to the last good communication point (bitwise, as a state restore).
             let restored = sim.read_state(&self.rollback);
             return Err(ModelError::error(format!(
@@ -727,7 +706,7 @@ impl CoSimModel for FinModel {
                 .ok_or_else(|| ModelError::error("state restore failed"))?;
             sim.read_state(&data).map_err(ModelError::error)?;
             let outputs = sim.outputs();
-            if !outputs_finite(&outputs) {
+            if !outputs.is_finite() {
                 return Err(ModelError::error(
                     "serialized FMU state gives non-finite outputs; nothing loaded",
                 ));

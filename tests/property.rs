@@ -293,24 +293,7 @@ fn simulation_rule(e: &SimulationError) -> String {
 }
 
 fn assert_finite_outputs(o: &Outputs, what: &str) {
-    let c = &o.coefficients;
-    let all = [
-        o.tip_deflection,
-        o.tip_le_deflection,
-        o.tip_te_deflection,
-        o.tip_twist,
-        o.hinge_moment,
-        c.cn,
-        c.ca,
-        c.cm,
-        c.cl,
-        c.cd,
-        c.ch,
-    ];
-    assert!(
-        all.iter().chain(&o.x).all(|v| v.is_finite()),
-        "{what}: non-finite outputs {o:?}"
-    );
+    assert!(o.is_finite(), "{what}: non-finite outputs {o:?}");
 }
 
 /// One case: every result finite or a typed error.

@@ -219,7 +219,7 @@ impl ModalNewmark {
         state: &mut State,
     ) -> Result<(usize, Resultants<f64>), StepError> {
         let n = state.u.len();
-        let (dt, g, b) = (self.params.dt, GAMMA_N, BETA_N);
+        let dt = self.params.dt;
         let next = &mut self.next;
         // Linear predictor: one Newton step on the loads linearised about the current state,
         // Q ≈ Q_n + K_a Δx + C_a Δv with Q_n = a_n + C v_n + K x_n (the converged equation of
@@ -250,11 +250,8 @@ impl ModalNewmark {
         let mut previous_rel = f64::NAN;
         for it in 1..=self.params.max_iterations {
             for i in 0..n {
-                next.u[i] = state.u[i]
-                    + dt * state.v[i]
-                    + (0.5 - b) * dt * dt * state.a[i]
-                    + b * dt * dt * next.a[i];
-                next.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * next.a[i];
+                (next.u[i], next.v[i]) =
+                    kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
             }
             let r = model
                 .modal_loads(fs, &next.u, &next.v, &mut self.ws)
@@ -297,11 +294,8 @@ impl ModalNewmark {
                 }
                 // Commit the updated iterate.
                 for i in 0..n {
-                    state.u[i] = state.u[i]
-                        + dt * state.v[i]
-                        + (0.5 - b) * dt * dt * state.a[i]
-                        + b * dt * dt * next.a[i];
-                    state.v[i] = state.v[i] + (1.0 - g) * dt * state.a[i] + g * dt * next.a[i];
+                    (state.u[i], state.v[i]) =
+                        kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
                 }
                 state.a.copy_from_slice(&next.a);
                 return Ok((it, r));
@@ -319,6 +313,17 @@ impl ModalNewmark {
             relative_update: f64::NAN,
         })
     }
+}
+
+/// Newmark kinematics of one coordinate: (u⁺, v⁺) from (u, v, a) and the new acceleration,
+/// u⁺ = u + Δt v + (½ − β) Δt² a + β Δt² a⁺,  v⁺ = v + (1 − γ) Δt a + γ Δt a⁺.
+#[inline]
+fn kinematics(dt: f64, u: f64, v: f64, a: f64, a_new: f64) -> (f64, f64) {
+    let (g, b) = (GAMMA_N, BETA_N);
+    (
+        u + dt * v + (0.5 - b) * dt * dt * a + b * dt * dt * a_new,
+        v + (1.0 - g) * dt * a + g * dt * a_new,
+    )
 }
 
 /// J = I + γΔt (C − C_a) + βΔt² (Ω² − K_a).

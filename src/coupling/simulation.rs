@@ -120,6 +120,29 @@ pub struct Outputs {
     pub x: Vec<f64>,
 }
 
+impl Outputs {
+    /// Whether every output value (scalars and modal coordinates) is finite.
+    pub fn is_finite(&self) -> bool {
+        let c = &self.coefficients;
+        [
+            self.tip_deflection,
+            self.tip_le_deflection,
+            self.tip_te_deflection,
+            self.tip_twist,
+            self.hinge_moment,
+            c.cn,
+            c.ca,
+            c.cm,
+            c.cl,
+            c.cd,
+            c.ch,
+        ]
+        .iter()
+        .chain(&self.x)
+        .all(|v| v.is_finite())
+    }
+}
+
 /// Why a simulation could not be built or advanced.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimulationError {
