@@ -151,6 +151,7 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let lin = linearise(
         &model,
         &fs,
+        None,
         &vec![0.0; n],
         0.0,
         EquilibriumParams::default(),
@@ -202,7 +203,8 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
 
     // Full order: all free DOF, sparse factor of M + βΔt²K.
     let mut full = FullNewmark::new(&model, params).expect("factor");
-    let eq = full_equilibrium(&model, &fs, EquilibriumParams::default()).expect("equilibrium");
+    let eq =
+        full_equilibrium(&model, &fs, None, EquilibriumParams::default()).expect("equilibrium");
     let mut fstate = State::zeros(model.structure.dof_count());
     fstate.u = eq.u;
     fstate
@@ -239,7 +241,7 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let mut group = c.benchmark_group(format!("{clock}/linearised"));
     group.bench_function("linearised (LTI) step (6 modes)", |b| {
         b.iter(|| {
-            lti.step(black_box(&mut x), black_box(&mut v));
+            lti.step(black_box(&mut x), black_box(&mut v), &mut []);
         })
     });
     group.finish();

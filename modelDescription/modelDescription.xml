@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{b87bf7d4-0ed6-b92f-0af5-e1e678ae2b4e}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{27464ef5-73ec-a06b-4f4a-5aa2d37c8a90}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -51,6 +51,18 @@
         <Item name="modal" value="1" description="Nonlinear, in the retained normal modes"/>
         <Item name="full_order" value="2" description="Nonlinear, in all unconstrained finite-element DOF"/>
         <Item name="linearised" value="3" description="Linearised about the static aeroelastic equilibrium"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Aerodynamics" description="Aerodynamics of the loads">
+      <Enumeration>
+        <Item name="LiftingSurface" value="1" description="SE/LPT with the linear supersonic lifting-surface correction (tip and root Mach cones, sweep, frequency dependence)"/>
+        <Item name="Strip" value="2" description="SE/LPT on 2-D strips alone"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="PistonDownwash" description="Steady normal velocity w0 about which local piston theory is expanded">
+      <Enumeration>
+        <Item name="Motion" value="1" description="w0 = 0: the SE flow is tangent to the deformed surface, LPT sees the motion-induced normal velocity only"/>
+        <Item name="SurfaceInclination" value="2" description="w0 = V_SE tan(surface inclination), the dissertation&apos;s form (counts the steady turn twice; for comparison)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -304,70 +316,86 @@
       <Integer min="1" max="16" start="1"/>
     </ScalarVariable>
     <!-- index 61 -->
+    <ScalarVariable name="solver.aerodynamics" valueReference="411" description="Aerodynamics: SE/LPT with the lifting-surface correction, or strips alone" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Aerodynamics" start="1"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="solver.lifting_surface_boxes" valueReference="412" description="Mach boxes along the root chord of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="4" max="400" start="20"/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="solver.lag_terms" valueReference="413" description="Lag terms of the rational function approximation of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="4" start="2"/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="solver.piston_downwash" valueReference="414" description="Steady downwash w0 of local piston theory: 0 (Motion) or the surface inclination" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="PistonDownwash" start="1"/>
+    </ScalarVariable>
+    <!-- index 65 -->
     <ScalarVariable name="f[1]" valueReference="500" description="Natural frequency of structural mode 1 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 66 -->
     <ScalarVariable name="f[2]" valueReference="501" description="Natural frequency of structural mode 2 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 67 -->
     <ScalarVariable name="f[3]" valueReference="502" description="Natural frequency of structural mode 3 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 68 -->
     <ScalarVariable name="f[4]" valueReference="503" description="Natural frequency of structural mode 4 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 69 -->
     <ScalarVariable name="f[5]" valueReference="504" description="Natural frequency of structural mode 5 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 70 -->
     <ScalarVariable name="f[6]" valueReference="505" description="Natural frequency of structural mode 6 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 71 -->
     <ScalarVariable name="f[7]" valueReference="506" description="Natural frequency of structural mode 7 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 72 -->
     <ScalarVariable name="f[8]" valueReference="507" description="Natural frequency of structural mode 8 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 73 -->
     <ScalarVariable name="f[9]" valueReference="508" description="Natural frequency of structural mode 9 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 74 -->
     <ScalarVariable name="f[10]" valueReference="509" description="Natural frequency of structural mode 10 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 75 -->
     <ScalarVariable name="f[11]" valueReference="510" description="Natural frequency of structural mode 11 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 76 -->
     <ScalarVariable name="f[12]" valueReference="511" description="Natural frequency of structural mode 12 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 73 -->
+    <!-- index 77 -->
     <ScalarVariable name="f[13]" valueReference="512" description="Natural frequency of structural mode 13 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 74 -->
+    <!-- index 78 -->
     <ScalarVariable name="f[14]" valueReference="513" description="Natural frequency of structural mode 14 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 75 -->
+    <!-- index 79 -->
     <ScalarVariable name="f[15]" valueReference="514" description="Natural frequency of structural mode 15 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 76 -->
+    <!-- index 80 -->
     <ScalarVariable name="f[16]" valueReference="515" description="Natural frequency of structural mode 16 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 77 -->
+    <!-- index 81 -->
     <ScalarVariable name="mass" valueReference="520" description="Mass of the fin" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
@@ -440,10 +468,6 @@
       <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
@@ -457,6 +481,10 @@
       <Unknown index="75"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
+      <Unknown index="78"/>
+      <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -789,10 +789,15 @@ fn dual_derivatives_equal_central_differences() {
                 // scale: the largest generalised-force derivative; each resultant's own
                 let q_scale = (0..4).fold(0.0f64, |m, i| m.max(dual[i].eps[dir].abs()));
                 for i in 0..8 {
-                    let scale = if i < 4 {
-                        q_scale
-                    } else {
-                        dual[i].eps[dir].abs()
+                    // The hinge moment M_h = M_y + x_h F_z is no more accurate than the two
+                    // it is made of: its scale includes theirs.
+                    let scale = match i {
+                        0..=3 => q_scale,
+                        7 => dual[7].eps[dir]
+                            .abs()
+                            .max(dual[6].eps[dir].abs())
+                            .max(atm.aero.hinge_x * dual[4].eps[dir].abs()),
+                        _ => dual[i].eps[dir].abs(),
                     };
                     if scale == 0.0 {
                         assert!(
@@ -803,7 +808,7 @@ fn dual_derivatives_equal_central_differences() {
                         continue;
                     }
                     let Some(pair) =
-                        (0..3).find(|&p| (cds[p][i] - cds[p + 1][i]).abs() <= 1e-7 * scale)
+                        (0..steps.len() - 1).find(|&p| (cds[p][i] - cds[p + 1][i]).abs() <= 1e-7 * scale)
                     else {
                         panic!(
                             "alpha {alpha} x0 {x0:?} output {i} dir {dir}: central differences \

@@ -29,10 +29,17 @@ fn static_equilibrium_108kpa_modal_and_full_order() {
     let f = fs(108e3, 0.5);
     let n = model.mode_count();
     let rho = fixed_point_spectral_radius(&model, &f, &vec![0.0; n]).unwrap();
-    let eq = modal_equilibrium(&model, &f, &vec![0.0; n], EquilibriumParams::default()).unwrap();
+    let eq = modal_equilibrium(
+        &model,
+        &f,
+        None,
+        &vec![0.0; n],
+        EquilibriumParams::default(),
+    )
+    .unwrap();
     let c = model.aero.coefficients(&f, &eq.resultants);
     let tip = model.tip_response(&eq.x);
-    let full = full_equilibrium(&model, &f, EquilibriumParams::default()).unwrap();
+    let full = full_equilibrium(&model, &f, None, EquilibriumParams::default()).unwrap();
     let cf = model.aero.coefficients(&f, &full.resultants);
     eprintln!("fixed-point spectral radius {rho:.3}; modal: CN {:.4e} CM {:.4e} tip {:.4e} x {:.4?} iters {}", c.cn, c.cm, tip.mid_chord, &eq.x[..4], eq.residual_history.len());
     eprintln!(
@@ -182,8 +189,15 @@ fn quasi_newton_coupling_matches_fixed_point() {
     let model = atm();
     let f = fs(100e3, 0.5);
     let n = model.mode_count();
-    let eq = modal_equilibrium(&model, &f, &vec![0.0; n], EquilibriumParams::default()).unwrap();
-    let lin = linearise(&model, &f, &eq.x, 0.0, EquilibriumParams::default()).unwrap();
+    let eq = modal_equilibrium(
+        &model,
+        &f,
+        None,
+        &vec![0.0; n],
+        EquilibriumParams::default(),
+    )
+    .unwrap();
+    let lin = linearise(&model, &f, None, &eq.x, 0.0, EquilibriumParams::default()).unwrap();
     let w = model.omega();
     let k_a: Vec<f64> = (0..n * n).map(|i| if i / n == i % n { w[i / n].powi(2) } else { 0.0 } - lin.stiffness[i]).collect();
     let params = NewmarkParams {
@@ -196,8 +210,7 @@ fn quasi_newton_coupling_matches_fixed_point() {
     let mut fixed = ModalNewmark::new(&model, params, None);
     let mut a = State {
         u: eq.x.clone(),
-        v: vec![0.0; n],
-        a: vec![0.0; n],
+        ..State::zeros(n)
     };
     a.v[1] = 1e-2;
     newton.initial_acceleration(&model, &f, &mut a).unwrap();

@@ -153,6 +153,9 @@ struct Response {
     /// Tip mid-chord deflection minus its equilibrium value [m].
     tip: Vec<f64>,
     dt: f64,
+    /// The time [s] at which the response left the shock-expansion envelope (a growing
+    /// oscillation whose leading-edge turn detaches the shock), if it did.
+    left_envelope: Option<f64>,
 }
 
 /// A nonlinear modal simulation from the static equilibrium with ẋ₂(0) = `v0` [1/s] over
@@ -182,11 +185,21 @@ fn march(
         x2: Vec::with_capacity(steps + 1),
         tip: Vec::with_capacity(steps + 1),
         dt,
+        left_envelope: None,
     };
     r.x2.push(0.0);
     r.tip.push(0.0);
     for _ in 0..steps {
-        sim.advance(dt)?;
+        match sim.advance(dt) {
+            Err(SimulationError::Step {
+                time,
+                error: aerofin::coupling::newmark::StepError::Aerodynamics(_),
+            }) => {
+                r.left_envelope = Some(time);
+                break;
+            }
+            other => other?,
+        }
         let o = sim.outputs();
         r.x2.push(o.x[1] - x0);
         r.tip.push(o.tip_deflection - tip0);
@@ -196,9 +209,22 @@ fn march(
 
 /// Growth (true) or decay of the response at q from the envelope fit over [`WINDOW`];
 /// the fit must be decisive (|σ| above three standard errors).
+///
+/// A response that leaves the shock-expansion envelope inside the window (its leading-edge
+/// turn detaching the shock) has grown: the fit is then over the window up to that time.
 fn grows(model: &Arc<AeroelasticModel>, q: f64) -> (bool, GrowthRate) {
     let r = march(model, q, DISTURBANCE, WINDOW.1 + 0.01).expect("simulation");
-    let g = growth_rate(&r.x2, r.dt, WINDOW).expect("growth fit");
+    let window = match r.left_envelope {
+        Some(t) => {
+            assert!(t > WINDOW.0, "left the envelope at t = {t} s, before the window");
+            (WINDOW.0, t - 2.0 * r.dt)
+        }
+        None => WINDOW,
+    };
+    let g = growth_rate(&r.x2, r.dt, window).expect("growth fit");
+    if r.left_envelope.is_some() {
+        assert!(g.sigma > 0.0, "left the envelope while decaying at q = {q}");
+    }
     assert!(
         g.sigma.abs() > 3.0 * g.sigma_std_error,
         "indecisive growth fit at q = {q}: σ = {} ± {}",
@@ -403,8 +429,14 @@ fn exact_jacobians_equal_converged_central_differences() {
     );
     for alpha in [0.01, 0.5, 5.0] {
         let fs = free_stream(108e3, alpha);
-        let eq = modal_equilibrium(&model, &fs, &vec![0.0; n], EquilibriumParams::default())
-            .expect("equilibrium");
+        let eq = modal_equilibrium(
+            &model,
+            &fs,
+            None,
+            &vec![0.0; n],
+            EquilibriumParams::default(),
+        )
+        .expect("equilibrium");
         let zero = vec![0.0; n];
         let mut ws = model.workspace::<D8>();
         let mut k_exact = vec![0.0; n * n];

@@ -177,6 +177,7 @@ fn settings(rng: &mut Rng, modes: usize) -> SimulationSettings {
                 CoefficientSet::Nastran,
                 CoefficientSet::ShockCorrected,
             ][rng.below(4)],
+            ..AeroSettings::default()
         },
         structural_damping: rng.range(0.0, 0.05),
         dt: if rng.chance(0.8) {
@@ -289,6 +290,7 @@ fn simulation_rule(e: &SimulationError) -> String {
             StepError::NonFinite => "step: non-finite response".into(),
         },
         SimulationError::Stability(_) => "flutter: analysis failed".into(),
+        SimulationError::Correction(_) => "model: lifting-surface correction".into(),
     }
 }
 

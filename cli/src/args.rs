@@ -2,7 +2,8 @@
 
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::strip::piston_coefficients::CoefficientSet;
-use aerofin::aerodynamics::strip::piston_theory::PistonOrder;
+use aerofin::aerodynamics::strip::piston_theory::{PistonDownwash, PistonOrder};
+use aerofin::aerodynamics::Aerodynamics;
 use aerofin::coupling::simulation::Formulation;
 use aerofin::geometry::Fin;
 use clap::{Args, ValueEnum};
@@ -65,9 +66,45 @@ pub enum Coefficients {
     ShockCorrected,
 }
 
+/// Which aerodynamics (the FMU's `solver.aerodynamics`).
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AerodynamicsArg {
+    /// SE/LPT plus the linear supersonic lifting-surface correction (tip and root Mach
+    /// cones, sweep, frequency dependence).
+    #[default]
+    LiftingSurface,
+    /// SE/LPT on 2-D strips alone.
+    Strip,
+}
+
+/// The steady downwash w0 of local piston theory (the FMU's `solver.piston_downwash`).
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PistonDownwashArg {
+    /// w0 = 0: the SE flow is tangent to the deformed surface; LPT sees the motion only.
+    #[default]
+    Motion,
+    /// w0 = V_SE tan(surface inclination), the dissertation's form (counts the steady turn
+    /// twice; for comparison).
+    Inclination,
+}
+
 /// Aerodynamic and structural model settings (the FMU's `solver.*` parameters).
 #[derive(Args, Debug, Clone, Copy)]
 pub struct ModelSettings {
+    /// Aerodynamics: SE/LPT with the lifting-surface correction, or strips alone.
+    #[arg(long, value_enum, value_name = "METHOD", default_value_t = AerodynamicsArg::LiftingSurface)]
+    pub aerodynamics: AerodynamicsArg,
+    /// Mach boxes along the root chord of the lifting-surface correction.
+    #[arg(long, value_name = "N", default_value_t = aerofin::aerodynamics::lifting_surface::DEFAULT_BOXES as u32,
+          value_parser = clap::value_parser!(u32).range(4..=400))]
+    pub boxes: u32,
+    /// Lag terms of the correction's rational function approximation (0-4).
+    #[arg(long, value_name = "N", default_value_t = aerofin::aerodynamics::lifting_surface::DEFAULT_LAGS as u8,
+          value_parser = clap::value_parser!(u8).range(0..=4))]
+    pub lags: u8,
+    /// Steady downwash w0 of the piston-theory expansion.
+    #[arg(long, value_enum, value_name = "W0", default_value_t = PistonDownwashArg::Motion)]
+    pub piston_downwash: PistonDownwashArg,
     /// Order of the piston-theory increment (1, 2 or 3).
     #[arg(long, value_name = "N", default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=3))]
     pub piston_order: u8,
@@ -90,6 +127,17 @@ impl ModelSettings {
                 Coefficients::Lighthill => CoefficientSet::Lighthill,
                 Coefficients::Nastran => CoefficientSet::Nastran,
                 Coefficients::ShockCorrected => CoefficientSet::ShockCorrected,
+            },
+            piston_downwash: match self.piston_downwash {
+                PistonDownwashArg::Motion => PistonDownwash::Motion,
+                PistonDownwashArg::Inclination => PistonDownwash::SurfaceInclination,
+            },
+            aerodynamics: match self.aerodynamics {
+                AerodynamicsArg::LiftingSurface => Aerodynamics::LiftingSurface {
+                    boxes: self.boxes as usize,
+                    lags: usize::from(self.lags),
+                },
+                AerodynamicsArg::Strip => Aerodynamics::Strip,
             },
         }
     }

@@ -16,9 +16,11 @@
 //! tangent τ = (σ_b − σ_a)/(1 + σ_a σ_b) that the march forms anyway (a series in τ for small
 //! turns); for larger turns tan((φ_a + φ_b)/2) = (sin φ_a + sin φ_b)/(cos φ_a + cos φ_b)
 //! = (σ_a ρ_b + σ_b ρ_a)/(ρ_a + ρ_b), ρ = √(1 + σ²).
-//! The LPT downwash of a node is w0 = V_SE tan δ_s with δ_s = φ − α (upper) or α − φ (lower),
-//! tan(φ − α) = (tan φ − tan α)/(1 + tan φ tan α); in piston Mach numbers u0 = w0/a_SE =
-//! M_SE tan δ_s and u1 = w1/a_SE, a_SE = a∞ √(T_SE/T∞).
+//! The LPT steady downwash of a node is w0 = 0 by default ([`PistonDownwash::Motion`]: the SE
+//! flow is tangent to the deformed surface); with [`PistonDownwash::SurfaceInclination`]
+//! it is w0 = V_SE tan δ_s with δ_s = φ − α (upper) or α − φ (lower),
+//! tan(φ − α) = (tan φ − tan α)/(1 + tan φ tan α). In piston Mach numbers u0 = w0/a_SE
+//! (= M_SE tan δ_s) and u1 = w1/a_SE, a_SE = a∞ √(T_SE/T∞).
 //!
 //! Resultants integrate the gauge pressure (p − p∞) of both surfaces with their inclination,
 //! chordwise exactly for the piecewise-linear nodal field on each strip, spanwise by the
@@ -41,7 +43,7 @@
 use super::dual::Scalar;
 use super::gas::free_stream::{FreeStream, GAMMA};
 use super::strip::piston_coefficients::CoefficientSet;
-use super::strip::piston_theory::{piston_increment_prepared, PistonOrder};
+use super::strip::piston_theory::{piston_increment_prepared, PistonDownwash, PistonOrder};
 use super::strip::shock_expansion::{
     march_chains, EnvelopeLimit, OutOfEnvelope, SegmentFlow, Surface, MAX_CHAINS,
 };
@@ -55,6 +57,12 @@ pub struct AeroSettings {
     pub piston_order: PistonOrder,
     /// Piston-theory coefficient set (default Donovan / Van Dyke).
     pub coefficients: CoefficientSet,
+    /// The steady downwash w0 of the piston expansion (default 0).
+    pub piston_downwash: PistonDownwash,
+    /// SE/LPT with the lifting-surface correction (default) or alone. The correction is
+    /// applied on the modal coordinates (`coupling::correction`); this model evaluates
+    /// SE/LPT either way.
+    pub aerodynamics: super::Aerodynamics,
 }
 
 /// Integration weights of one segment (between chordwise nodes k and k + 1) of one strip,
@@ -227,6 +235,7 @@ impl AeroModel {
         let tan_alpha = fs.alpha.tan();
         let (p_inf, a_inf) = (fs.pressure, fs.speed_of_sound);
         let (order, set) = (self.settings.piston_order, self.settings.coefficients);
+        let inclination = self.settings.piston_downwash == PistonDownwash::SurfaceInclination;
         // Strips in groups of MAX_CHAINS/2: the marches of a group's surfaces interleaved.
         let group = MAX_CHAINS / 2;
         let mut first = 0;
@@ -314,8 +323,11 @@ impl AeroModel {
                     let b2 = (mach - 1.0) * (mach + 1.0);
                     let (d1, d2) = (incl_den * a_se, mach * b2);
                     let inv = T::cst(1.0) / (d1 * d2);
-                    let tan_incl = (num - den * tan_alpha) * a_se * d2 * inv * sign;
-                    let u0 = mach * tan_incl;
+                    let u0 = if inclination {
+                        mach * (num - den * tan_alpha) * a_se * d2 * inv * sign
+                    } else {
+                        zero
+                    };
                     let u1 = wdot[i] * incl_den * d2 * inv * sign;
                     let p_se = p_ratio * p_inf;
                     let p_pt = piston_increment_prepared(
@@ -479,7 +491,8 @@ mod tests {
     /// optimised [`AeroModel::evaluate`]: segment angles φ = atan(dz/dx), turns as angle
     /// differences through the general relations ([`turn_flow`]), nodal averages of
     /// p, M, T and φ, LPT by [`piston_increment`] with a_SE = a∞ √(T/T∞) and
-    /// w0 = M_SE a_SE tan δ_s, absolute pressures, then the same integrals.
+    /// w0 = 0 or (with [`PistonDownwash::SurfaceInclination`]) w0 = M_SE a_SE tan δ_s,
+    /// absolute pressures, then the same integrals.
     fn reference_loads(
         aero: &AeroModel,
         mesh: &crate::geometry::Mesh,
@@ -528,7 +541,10 @@ mod tests {
                     let mach = avg(|f| f.mach);
                     let a_se = avg(|f| f.temperature_ratio).sqrt() * fs.speed_of_sound;
                     let incl = s * (0.5 * (phi[a] + phi[b]) - fs.alpha);
-                    let w0 = mach * a_se * incl.tan();
+                    let w0 = match aero.settings.piston_downwash {
+                        PistonDownwash::Motion => 0.0,
+                        PistonDownwash::SurfaceInclination => mach * a_se * incl.tan(),
+                    };
                     let p_pt = piston_increment(
                         p_se,
                         a_se,
@@ -597,7 +613,10 @@ mod tests {
                 5.0,
                 [1e-3, 0.0, -5e-4, 1e-3],
                 [0.3, 0.1, -0.2, 0.05],
-                d,
+                AeroSettings {
+                    piston_downwash: PistonDownwash::SurfaceInclination,
+                    ..d
+                },
             ),
             (
                 2.51,
@@ -615,6 +634,7 @@ mod tests {
                 [0.1, -0.4, 0.2, 0.0],
                 AeroSettings {
                     coefficients: CoefficientSet::ShockCorrected,
+                    piston_downwash: PistonDownwash::SurfaceInclination,
                     ..d
                 },
             ),
@@ -627,6 +647,7 @@ mod tests {
                 AeroSettings {
                     piston_order: PistonOrder::Second,
                     coefficients: CoefficientSet::Nastran,
+                    ..d
                 },
             ),
             (
@@ -638,6 +659,7 @@ mod tests {
                 AeroSettings {
                     piston_order: PistonOrder::First,
                     coefficients: CoefficientSet::Lighthill,
+                    ..d
                 },
             ),
         ];

@@ -4,6 +4,9 @@
 //!   relations (isentropic flow, oblique shock, Prandtl–Meyer expansion);
 //! * [`strip`]: 2-D strip theory: shock-expansion marching along one surface of a
 //!   streamwise strip, and local piston theory about the SE state;
+//! * [`lifting_surface`]: linear supersonic lifting-surface theory of the planform (the
+//!   Mach box method) and the rational function approximation of its forces, for the 3-D
+//!   correction of strip theory;
 //! * [`loads`]: the SE/LPT loads of the deformed, moving fin (nodal forces, resultants);
 //! * [`dual`]: forward-mode dual numbers, so that every load has exact derivatives.
 //!
@@ -11,5 +14,30 @@
 
 pub mod dual;
 pub mod gas;
+pub mod lifting_surface;
 pub mod loads;
 pub mod strip;
+
+/// Which aerodynamics the loads use (physics.md §4.3a).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aerodynamics {
+    /// SE/LPT plus the linear lifting-surface correction Δp_3D − Δp_PT1 (default): tip and
+    /// root Mach cones, sweep and frequency effects that strips cannot see.
+    LiftingSurface {
+        /// Mach boxes along the root chord.
+        boxes: usize,
+        /// Lag terms of the rational function approximation (0–4).
+        lags: usize,
+    },
+    /// SE/LPT alone (2-D strips).
+    Strip,
+}
+
+impl Default for Aerodynamics {
+    fn default() -> Self {
+        Self::LiftingSurface {
+            boxes: lifting_surface::DEFAULT_BOXES,
+            lags: lifting_surface::DEFAULT_LAGS,
+        }
+    }
+}

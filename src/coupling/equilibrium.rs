@@ -15,6 +15,7 @@
 //! error carrying the residual history, never a silently wrong shape.
 
 use super::aeroelastic::{AeroelasticModel, D8};
+use super::correction::{CorrectionOperators, RESULTANT_ROWS};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -85,16 +86,21 @@ pub struct ModalEquilibrium {
     /// Generalised aerodynamic forces at x.
     pub q: Vec<f64>,
     pub resultants: Resultants<f64>,
-    /// Tangent aerodynamic stiffness ∂Q/∂x at x (row-major n × n).
+    /// Tangent aerodynamic stiffness ∂Q/∂x of the SE/LPT loads at x (row-major n × n;
+    /// without the correction's q∞ A₀).
     pub k_aero: Vec<f64>,
     /// Residual norm ‖Ω² x − Q‖ of each iteration.
     pub residual_history: Vec<f64>,
 }
 
-/// Modal static equilibrium by Newton's method from `x0`.
+/// Modal static equilibrium by Newton's method from `x0`: Ω² x = Q(x) + ΔQ(x), ΔQ the
+/// steady part of the lifting-surface correction (q∞ A₀ x + the incidence force) when
+/// `correction` is given. Q and the resultants of the result include it; its `k_aero` is
+/// the SE/LPT Jacobian alone (the correction's is `correction.stiffness`).
 pub fn modal_equilibrium(
     model: &AeroelasticModel,
     fs: &FreeStream,
+    correction: Option<&CorrectionOperators>,
     x0: &[f64],
     params: EquilibriumParams,
 ) -> Result<ModalEquilibrium, EquilibriumError> {
@@ -106,18 +112,34 @@ pub fn modal_equilibrium(
     let mut k_aero = vec![0.0; n * n];
     let mut c_dummy = vec![0.0; n * n];
     let mut history = Vec::new();
+    let mut steady = vec![0.0; n + RESULTANT_ROWS];
+    // Q(x) + ΔQ(x) and its Jacobian at x, with the resultants.
+    let mut loads =
+        |x: &[f64], k_aero: &mut [f64]| -> Result<(Vec<f64>, Resultants<f64>), EquilibriumError> {
+            let (mut q, mut r) = model
+                .jacobians(fs, x, &zero, &mut ws, false, k_aero, &mut c_dummy)
+                .map_err(EquilibriumError::Aerodynamics)?;
+            if let Some(c) = correction {
+                c.force(x, &zero, &zero, &vec![0.0; c.lag_state_len()], &mut steady);
+                for (q, f) in q.iter_mut().zip(&steady) {
+                    *q += f;
+                }
+                r.normal_force += steady[n];
+                r.pitching_moment += steady[n + 1];
+                r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+            }
+            Ok((q, r))
+        };
     for iteration in 0..params.max_iterations {
-        let (q, _) = model
-            .jacobians(fs, &x, &zero, &mut ws, false, &mut k_aero, &mut c_dummy)
-            .map_err(EquilibriumError::Aerodynamics)?;
+        let (q, _) = loads(&x, &mut k_aero)?;
         let residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * x[k]).collect();
         let rnorm = residual.iter().map(|r| r * r).sum::<f64>().sqrt();
         history.push(rnorm);
-        let tangent = DMatrix::from_fn(
-            n,
-            n,
-            |r, c| if r == c { omega2[r] } else { 0.0 } - k_aero[r * n + c],
-        );
+        let tangent = DMatrix::from_fn(n, n, |r, c| {
+            let diag = if r == c { omega2[r] } else { 0.0 };
+            let strip = diag - k_aero[r * n + c];
+            correction.map_or(strip, |k| strip - k.stiffness[r * n + c])
+        });
         let dx = tangent
             .lu()
             .solve(&DVector::from_vec(residual))
@@ -128,9 +150,7 @@ pub fn modal_equilibrium(
             || dx.norm() <= ABSOLUTE_FLOOR
         {
             // One more evaluation at the final x keeps Q, resultants and K_aero consistent.
-            let (q, resultants_final) = model
-                .jacobians(fs, &x, &zero, &mut ws, false, &mut k_aero, &mut c_dummy)
-                .map_err(EquilibriumError::Aerodynamics)?;
+            let (q, resultants_final) = loads(&x, &mut k_aero)?;
             return Ok(ModalEquilibrium {
                 x,
                 q,
@@ -190,9 +210,13 @@ pub struct FullEquilibrium {
 
 /// Full-order static equilibrium by Newton on the retained-mode subspace and fixed-point
 /// iteration on its complement, starting from the undeformed fin.
+///
+/// With the lifting-surface correction its steady part acts on the retained modes,
+/// F_c = M Φ (q∞ A₀ p + the incidence force), p = Φᵀ M u.
 pub fn full_equilibrium(
     model: &AeroelasticModel,
     fs: &FreeStream,
+    correction: Option<&CorrectionOperators>,
     params: EquilibriumParams,
 ) -> Result<FullEquilibrium, EquilibriumError> {
     let s = &model.structure;
@@ -236,6 +260,9 @@ pub fn full_equilibrium(
                     jq[(row, col)] += phi * f.eps[col];
                 }
             }
+        }
+        if let Some(c) = correction {
+            steady_correction(model, c, &u, &mut f_full, &mut q, &mut jq);
         }
         // Residual norm of K u − F.
         let mut ku = vec![0.0; ndof];
@@ -286,11 +313,21 @@ pub fn full_equilibrium(
                 .map(|node| mesh.free_dof(node, 0).map_or(0.0, |r| u[r]))
                 .collect();
             let mut ws = model.aero.workspace::<f64>();
-            let resultants = model
+            let mut resultants = model
                 .aero
                 .evaluate(fs, &w_f, &zero, &mut ws)
                 .map_err(EquilibriumError::Aerodynamics)?;
             let x = modal_coordinates(model, &u);
+            if let Some(c) = correction {
+                let nm = model.mode_count();
+                let mut f = vec![0.0; nm + RESULTANT_ROWS];
+                let z = vec![0.0; nm];
+                c.force(&x, &z, &z, &vec![0.0; c.lag_state_len()], &mut f);
+                resultants.normal_force += f[nm];
+                resultants.pitching_moment += f[nm + 1];
+                resultants.hinge_moment =
+                    resultants.pitching_moment + model.aero.hinge_x * resultants.normal_force;
+            }
             return Ok(FullEquilibrium {
                 u,
                 resultants,
@@ -302,6 +339,39 @@ pub fn full_equilibrium(
     Err(EquilibriumError::NotConverged {
         residual_history: history,
     })
+}
+
+/// Adds the correction's steady force at u, M Φ (q∞ A₀ p + f_α) with p = Φᵀ M u, to the
+/// full-order force `f_full`, its modal rows to the Newton subspace's `q`, and
+/// −∂/∂p of them to the subspace Jacobian `jq` (its first rows and columns).
+fn steady_correction(
+    model: &AeroelasticModel,
+    c: &CorrectionOperators,
+    u: &[f64],
+    f_full: &mut [f64],
+    q: &mut [f64],
+    jq: &mut DMatrix<f64>,
+) {
+    let nm = model.mode_count();
+    let p = modal_coordinates(model, u);
+    let z = vec![0.0; nm];
+    let mut f = vec![0.0; nm + RESULTANT_ROWS];
+    c.force(&p, &z, &z, &vec![0.0; c.lag_state_len()], &mut f);
+    let m = &model.structure.mass;
+    for (k, fk) in f.iter().take(nm).enumerate() {
+        f_full
+            .iter_mut()
+            .zip(model.modes.shape(k))
+            .zip(m)
+            .for_each(|((o, s), m)| *o += fk * m * s);
+    }
+    let sub = q.len();
+    for r in 0..sub {
+        q[r] += f[r];
+        for col in 0..sub {
+            jq[(r, col)] += c.stiffness[r * nm + col];
+        }
+    }
 }
 
 /// Modal coordinates p = Φᵀ M u of a free-DOF vector.

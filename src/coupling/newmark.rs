@@ -36,6 +36,7 @@
 //! left as it was.
 
 use super::aeroelastic::{AeroelasticModel, ModalWorkspace};
+use super::correction::{CorrectionOperators, RESULTANT_ROWS};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -95,20 +96,29 @@ impl fmt::Display for StepError {
 
 impl std::error::Error for StepError {}
 
-/// Displacement, velocity, acceleration (modal coordinates or free DOF).
+/// Displacement, velocity, acceleration (modal coordinates or free DOF), and the lag states
+/// of the lifting-surface correction (L n values, lag-major; empty without it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct State {
     pub u: Vec<f64>,
     pub v: Vec<f64>,
     pub a: Vec<f64>,
+    pub lag: Vec<f64>,
 }
 
 impl State {
+    /// At rest, without lag states.
     pub fn zeros(n: usize) -> Self {
+        Self::with_lags(n, 0)
+    }
+
+    /// At rest, with `lags` lag-state values (all zero: the fluid at rest).
+    pub fn with_lags(n: usize, lags: usize) -> Self {
         Self {
             u: vec![0.0; n],
             v: vec![0.0; n],
             a: vec![0.0; n],
+            lag: vec![0.0; lags],
         }
     }
 }
@@ -121,10 +131,15 @@ pub struct ModalNewmark {
     k: Vec<f64>,
     /// Aerodynamic Jacobians (K_a, C_a) of the Newton matrix, if any.
     jacobians: Option<(Vec<f64>, Vec<f64>)>,
+    /// The lifting-surface correction at the current flight condition, if any.
+    correction: Option<CorrectionOperators>,
     newton: LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     ws: ModalWorkspace<f64>,
     next: State,
     residual: nalgebra::DVector<f64>,
+    /// Correction forces (modes, F_z, M_y) at the step start and at the iterate.
+    start_force: Vec<f64>,
+    force: Vec<f64>,
     /// η = θ/(1 − θ) of the last step that measured the contraction θ of the iteration
     /// (1 before any; module docs).
     rate: f64,
@@ -146,18 +161,66 @@ impl ModalNewmark {
             .collect();
         let k: Vec<f64> = w.iter().map(|w| w * w).collect();
         let jacobians = jacobians.map(|(a, b)| (a.to_vec(), b.to_vec()));
-        let newton = newton_matrix(params.dt, &c, &k, jacobians.as_ref()).lu();
+        let newton = newton_matrix(params.dt, &c, &k, jacobians.as_ref(), None).lu();
         Self {
             params,
             c,
             k,
             jacobians,
+            correction: None,
             newton,
             ws: model.workspace(),
             next: State::zeros(n),
             residual: nalgebra::DVector::zeros(n),
+            start_force: Vec::new(),
+            force: Vec::new(),
             rate: 1.0,
         }
+    }
+
+    /// The stepper with the lifting-surface correction `correction` (None: strip theory
+    /// alone); re-forms the Newton matrix, which then contains the correction exactly.
+    pub fn with_correction(mut self, correction: Option<CorrectionOperators>) -> Self {
+        self.set_correction(correction);
+        self
+    }
+
+    /// Replaces the correction operators (a new flight condition); re-forms the Newton
+    /// matrix.
+    pub fn set_correction(&mut self, correction: Option<CorrectionOperators>) {
+        let n = self.k.len();
+        let rows = n + RESULTANT_ROWS;
+        let lags = correction.as_ref().map_or(0, |c| c.lag_state_len());
+        self.next.lag = vec![0.0; lags];
+        self.start_force = vec![0.0; rows];
+        self.force = vec![0.0; rows];
+        self.correction = correction;
+        self.reform();
+    }
+
+    /// The correction operators, if any.
+    pub fn correction(&self) -> Option<&CorrectionOperators> {
+        self.correction.as_ref()
+    }
+
+    /// Length of the lag state this stepper expects in [`State::lag`].
+    pub fn lag_state_len(&self) -> usize {
+        self.correction.as_ref().map_or(0, |c| c.lag_state_len())
+    }
+
+    fn reform(&mut self) {
+        let d = self
+            .correction
+            .as_ref()
+            .map(|c| c.step_derivative(self.params.dt, BETA_N, GAMMA_N));
+        self.newton = newton_matrix(
+            self.params.dt,
+            &self.c,
+            &self.k,
+            self.jacobians.as_ref(),
+            d.as_deref(),
+        )
+        .lu();
     }
 
     /// The convergence-rate factor η carried from step to step (part of the state: a
@@ -179,11 +242,11 @@ impl ModalNewmark {
     /// Changes the time step (re-forms the Newton matrix only).
     pub fn set_dt(&mut self, dt: f64) {
         self.params.dt = dt;
-        self.newton = newton_matrix(dt, &self.c, &self.k, self.jacobians.as_ref()).lu();
+        self.reform();
         self.rate = 1.0;
     }
 
-    /// Generalised forces at a state (for the initial acceleration).
+    /// Generalised forces at a state (SE/LPT only).
     pub fn loads(
         &mut self,
         model: &AeroelasticModel,
@@ -195,7 +258,40 @@ impl ModalNewmark {
         Ok((self.ws.q.clone(), r))
     }
 
-    /// Consistent acceleration a = Q − C v − K x of a state (modal mass is the identity).
+    /// The resultants of a state: SE/LPT plus the correction's F_z and M_y.
+    pub fn resultants(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        state: &State,
+    ) -> Result<Resultants<f64>, OutOfEnvelope> {
+        let r = model.modal_loads(fs, &state.u, &state.v, &mut self.ws)?;
+        Ok(self.corrected(model, state, r, false))
+    }
+
+    /// `r` with the correction's normal force and pitching moment at `state` added (the
+    /// correction force of `state` is computed unless `known` says it is in `self.force`).
+    fn corrected(
+        &mut self,
+        model: &AeroelasticModel,
+        state: &State,
+        mut r: Resultants<f64>,
+        known: bool,
+    ) -> Resultants<f64> {
+        if let Some(c) = &self.correction {
+            let n = self.k.len();
+            if !known {
+                c.force(&state.u, &state.v, &state.a, &state.lag, &mut self.force);
+            }
+            r.normal_force += self.force[n];
+            r.pitching_moment += self.force[n + 1];
+            r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+        }
+        r
+    }
+
+    /// Consistent acceleration of a state, (I − M_c) a = Q + ΔQ(a = 0) − C v − K x (modal
+    /// mass is the identity; M_c the correction's apparent mass).
     pub fn initial_acceleration(
         &mut self,
         model: &AeroelasticModel,
@@ -203,15 +299,28 @@ impl ModalNewmark {
         state: &mut State,
     ) -> Result<Resultants<f64>, OutOfEnvelope> {
         let r = model.modal_loads(fs, &state.u, &state.v, &mut self.ws)?;
-        for i in 0..state.a.len() {
+        let n = state.a.len();
+        for i in 0..n {
             state.a[i] = self.ws.q[i] - self.c[i] * state.v[i] - self.k[i] * state.u[i];
         }
-        Ok(r)
+        if let Some(c) = &self.correction {
+            let zero = vec![0.0; n];
+            c.force(&state.u, &state.v, &zero, &state.lag, &mut self.force);
+            let m = DMatrix::from_fn(n, n, |r, col| {
+                f64::from(u8::from(r == col)) - c.mass[r * n + col]
+            });
+            let rhs = nalgebra::DVector::from_fn(n, |i, _| state.a[i] + self.force[i]);
+            if let Some(a) = m.lu().solve(&rhs) {
+                state.a.copy_from_slice(a.as_slice());
+            }
+        }
+        Ok(self.corrected(model, state, r, false))
     }
 
     /// Advances `state` by one step; on error `state` (and the rate η) is unchanged. Returns
     /// the sub-iteration count (= load evaluations) and the resultants of the last load
-    /// evaluation (module docs). Allocation-free.
+    /// evaluation (module docs), with the correction's at the committed state.
+    /// Allocation-free.
     pub fn step(
         &mut self,
         model: &AeroelasticModel,
@@ -222,10 +331,11 @@ impl ModalNewmark {
         let dt = self.params.dt;
         let next = &mut self.next;
         // Linear predictor: one Newton step on the loads linearised about the current state,
-        // Q ≈ Q_n + K_a Δx + C_a Δv with Q_n = a_n + C v_n + K x_n (the converged equation of
-        // motion), from a⁺ = a_n. Exact for the LTI part, so the sub-iteration only has to
-        // remove the nonlinear remainder. Uses nothing but the state: a restored state
-        // continues bitwise.
+        // Q ≈ Q_n + K_a Δx + C_a Δv with Q_n = a_n + C v_n + K x_n − ΔQ_n (the converged
+        // equation of motion), from a⁺ = a_n; the correction ΔQ is linear and taken
+        // exactly. Exact for the LTI part, so the sub-iteration only has to remove the
+        // nonlinear remainder. Uses nothing but the state: a restored state continues
+        // bitwise.
         for i in 0..n {
             let x = state.u[i] + dt * state.v[i] + 0.5 * dt * dt * state.a[i];
             let v = state.v[i] + dt * state.a[i];
@@ -240,6 +350,25 @@ impl ModalNewmark {
                 }
             }
             self.residual[i] = r;
+        }
+        if let Some(c) = &self.correction {
+            // ΔQ(predictor) − ΔQ_n
+            c.force(
+                &state.u,
+                &state.v,
+                &state.a,
+                &state.lag,
+                &mut self.start_force,
+            );
+            for i in 0..n {
+                next.u[i] += state.u[i];
+                next.v[i] += state.v[i];
+            }
+            c.advance_lags(dt, &state.lag, &state.v, &next.v, &mut next.lag);
+            c.force(&next.u, &next.v, &state.a, &next.lag, &mut self.force);
+            for i in 0..n {
+                self.residual[i] -= self.force[i] - self.start_force[i];
+            }
         }
         if !self.newton.solve_mut(&mut self.residual) {
             return Err(StepError::NonFinite);
@@ -256,13 +385,20 @@ impl ModalNewmark {
             let r = model
                 .modal_loads(fs, &next.u, &next.v, &mut self.ws)
                 .map_err(StepError::Aerodynamics)?;
+            if let Some(c) = &self.correction {
+                c.advance_lags(dt, &state.lag, &state.v, &next.v, &mut next.lag);
+                c.force(&next.u, &next.v, &next.a, &next.lag, &mut self.force);
+            }
+            let correction = self.correction.is_some();
             let mut scale = 0.0;
             for i in 0..n {
-                self.residual[i] =
-                    next.a[i] + self.c[i] * next.v[i] + self.k[i] * next.u[i] - self.ws.q[i];
-                scale += next.a[i] * next.a[i]
-                    + (self.k[i] * next.u[i]).powi(2)
-                    + self.ws.q[i] * self.ws.q[i];
+                let q = if correction {
+                    self.ws.q[i] + self.force[i]
+                } else {
+                    self.ws.q[i]
+                };
+                self.residual[i] = next.a[i] + self.c[i] * next.v[i] + self.k[i] * next.u[i] - q;
+                scale += next.a[i] * next.a[i] + (self.k[i] * next.u[i]).powi(2) + q * q;
             }
             if !self.newton.solve_mut(&mut self.residual) {
                 return Err(StepError::NonFinite);
@@ -293,12 +429,19 @@ impl ModalNewmark {
                     self.rate = eta;
                 }
                 // Commit the updated iterate.
+                let next = &mut self.next;
                 for i in 0..n {
-                    (state.u[i], state.v[i]) =
+                    (next.u[i], next.v[i]) =
                         kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
                 }
+                if let Some(c) = &self.correction {
+                    c.advance_lags(dt, &state.lag, &state.v, &next.v, &mut next.lag);
+                    state.lag.copy_from_slice(&next.lag);
+                }
+                state.u.copy_from_slice(&next.u);
+                state.v.copy_from_slice(&next.v);
                 state.a.copy_from_slice(&next.a);
-                return Ok((it, r));
+                return Ok((it, self.corrected(model, state, r, false)));
             }
             if it == self.params.max_iterations {
                 return Err(StepError::NotConverged {
@@ -326,12 +469,14 @@ fn kinematics(dt: f64, u: f64, v: f64, a: f64, a_new: f64) -> (f64, f64) {
     )
 }
 
-/// J = I + γΔt (C − C_a) + βΔt² (Ω² − K_a).
+/// J = I + γΔt (C − C_a) + βΔt² (Ω² − K_a) − D, D = ∂ΔQ/∂a⁺ of the correction
+/// ([`CorrectionOperators::step_derivative`]).
 fn newton_matrix(
     dt: f64,
     c: &[f64],
     k: &[f64],
     jacobians: Option<&(Vec<f64>, Vec<f64>)>,
+    correction: Option<&[f64]>,
 ) -> DMatrix<f64> {
     let n = c.len();
     let (g, b) = (GAMMA_N, BETA_N);
@@ -341,9 +486,13 @@ fn newton_matrix(
         } else {
             0.0
         };
-        match jacobians {
+        let structural = match jacobians {
             Some((ka, ca)) => diag - g * dt * ca[r * n + col] - b * dt * dt * ka[r * n + col],
             None => diag,
+        };
+        match correction {
+            Some(d) => structural - d[r * n + col],
+            None => structural,
         }
     })
 }
@@ -362,6 +511,92 @@ pub struct FullNewmark {
     k_pred: Vec<f64>,
     damping: Vec<f64>,
     forces: Vec<f64>,
+    /// The lifting-surface correction, projected on the retained modes.
+    correction: Option<ProjectedCorrection>,
+}
+
+/// The lifting-surface correction of the full-order model: applied on the retained modes
+/// (the correction is known only there), F_c = M Φ ΔQ(p, ṗ, p̈, lags) with the modal
+/// coordinates p = Φᵀ M u of the state; the lag states are driven by ṗ.
+#[derive(Clone, Debug)]
+struct ProjectedCorrection {
+    ops: CorrectionOperators,
+    /// Modal p, ṗ, p̈ of the iterate, ṗ at the step start.
+    p: Vec<f64>,
+    pv: Vec<f64>,
+    pa: Vec<f64>,
+    pv_start: Vec<f64>,
+    lag_next: Vec<f64>,
+    /// ΔQ (modes, F_z, M_y).
+    force: Vec<f64>,
+}
+
+/// Modal coordinates φ_kᵀ M x of a free-DOF vector into `out`.
+fn project(model: &AeroelasticModel, mass: &[f64], x: &[f64], out: &mut [f64]) {
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = model
+            .modes
+            .shape(k)
+            .iter()
+            .zip(x)
+            .zip(mass)
+            .map(|((p, x), m)| p * x * m)
+            .sum();
+    }
+}
+
+impl ProjectedCorrection {
+    fn new(ops: CorrectionOperators) -> Self {
+        let n = ops.modes;
+        Self {
+            p: vec![0.0; n],
+            pv: vec![0.0; n],
+            pa: vec![0.0; n],
+            pv_start: vec![0.0; n],
+            lag_next: vec![0.0; ops.lag_state_len()],
+            force: vec![0.0; n + RESULTANT_ROWS],
+            ops,
+        }
+    }
+
+    /// ΔQ at the full-order (u, v, a) with the lag states after a step of `dt` from
+    /// `lag` (dt = 0: `lag` itself); adds M Φ ΔQ to `out`.
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        model: &AeroelasticModel,
+        mass: &[f64],
+        (u, v, a): (&[f64], &[f64], &[f64]),
+        lag: &[f64],
+        dt: f64,
+        out: &mut [f64],
+    ) {
+        project(model, mass, u, &mut self.p);
+        project(model, mass, v, &mut self.pv);
+        project(model, mass, a, &mut self.pa);
+        if dt > 0.0 {
+            self.ops
+                .advance_lags(dt, lag, &self.pv_start, &self.pv, &mut self.lag_next);
+        } else {
+            self.lag_next.copy_from_slice(lag);
+        }
+        self.ops
+            .force(&self.p, &self.pv, &self.pa, &self.lag_next, &mut self.force);
+        for (k, f) in self.force.iter().take(self.ops.modes).enumerate() {
+            out.iter_mut()
+                .zip(model.modes.shape(k))
+                .zip(mass)
+                .for_each(|((o, p), m)| *o += f * m * p);
+        }
+    }
+
+    fn correct(&self, model: &AeroelasticModel, mut r: Resultants<f64>) -> Resultants<f64> {
+        let n = self.ops.modes;
+        r.normal_force += self.force[n];
+        r.pitching_moment += self.force[n + 1];
+        r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+        r
+    }
 }
 
 /// The aerodynamic forces on the free DOF of the full-order model.
@@ -447,10 +682,26 @@ impl FullNewmark {
             k_pred: vec![0.0; n],
             damping: vec![0.0; n],
             forces: vec![0.0; n],
+            correction: None,
         })
     }
 
-    /// Consistent initial acceleration M a = F − C v − K u.
+    /// The stepper with the lifting-surface correction projected on the retained modes
+    /// (None: strip theory alone).
+    pub fn with_correction(mut self, correction: Option<CorrectionOperators>) -> Self {
+        self.set_correction(correction);
+        self
+    }
+
+    /// Replaces the correction operators (a new flight condition).
+    pub fn set_correction(&mut self, correction: Option<CorrectionOperators>) {
+        self.next.lag = vec![0.0; correction.as_ref().map_or(0, |c| c.lag_state_len())];
+        self.correction = correction.map(ProjectedCorrection::new);
+    }
+
+    /// Consistent initial acceleration M a = F + M Φ ΔQ − C v − K u; the correction's
+    /// apparent mass acts on the modal part p̈ = Φᵀ M a, solved exactly:
+    /// a = a₀ + Φ (p̈ − Φᵀ M a₀), (I − M_c) p̈ = Φᵀ M a₀, a₀ from ΔQ at p̈ = 0.
     pub fn initial_acceleration(
         &mut self,
         model: &AeroelasticModel,
@@ -463,8 +714,46 @@ impl FullNewmark {
         self.stiffness.mul_vec(&state.u, &mut self.k_pred);
         let zeta = self.params.structural_damping;
         damping_force(model, zeta, &self.mass, &state.v, &mut self.damping);
+        let zero = vec![0.0; state.a.len()];
+        if let Some(c) = &mut self.correction {
+            c.add(
+                model,
+                &self.mass,
+                (&state.u, &state.v, &zero),
+                &state.lag,
+                0.0,
+                &mut self.forces,
+            );
+        }
         for (i, a) in state.a.iter_mut().enumerate() {
             *a = (self.forces[i] - self.k_pred[i] - self.damping[i]) / self.mass[i];
+        }
+        if let Some(c) = &mut self.correction {
+            let n = c.ops.modes;
+            let mut p0 = vec![0.0; n];
+            project(model, &self.mass, &state.a, &mut p0);
+            let m = DMatrix::from_fn(n, n, |r, col| {
+                f64::from(u8::from(r == col)) - c.ops.mass[r * n + col]
+            });
+            if let Some(pa) = m.lu().solve(&nalgebra::DVector::from_column_slice(&p0)) {
+                for k in 0..n {
+                    let d = pa[k] - p0[k];
+                    state
+                        .a
+                        .iter_mut()
+                        .zip(model.modes.shape(k))
+                        .for_each(|(a, p)| *a += d * p);
+                }
+            }
+            c.add(
+                model,
+                &self.mass,
+                (&state.u, &state.v, &state.a),
+                &state.lag,
+                0.0,
+                &mut vec![0.0; zero.len()],
+            );
+            return Ok(c.correct(model, r));
         }
         Ok(r)
     }
@@ -484,6 +773,9 @@ impl FullNewmark {
         self.stiffness.mul_vec(&self.pred, &mut self.k_pred);
         let next = &mut self.next;
         next.a.copy_from_slice(&state.a);
+        if let Some(c) = &mut self.correction {
+            project(model, &self.mass, &state.v, &mut c.pv_start);
+        }
         for it in 1..=self.params.max_iterations {
             for (i, a) in next.a.iter().enumerate() {
                 next.u[i] = self.pred[i] + b * dt * dt * a;
@@ -493,6 +785,16 @@ impl FullNewmark {
                 .loads
                 .evaluate(model, fs, &next.u, &next.v, &mut self.forces)
                 .map_err(StepError::Aerodynamics)?;
+            if let Some(c) = &mut self.correction {
+                c.add(
+                    model,
+                    &self.mass,
+                    (&next.u, &next.v, &next.a),
+                    &state.lag,
+                    dt,
+                    &mut self.forces,
+                );
+            }
             damping_force(model, zeta, &self.mass, &next.v, &mut self.damping);
             // The fixed point (M + βΔt²K) a⁺ = F − C v⁺ − K ũ, solved in place in `forces`.
             for (i, f) in self.forces.iter_mut().enumerate() {
@@ -515,6 +817,19 @@ impl FullNewmark {
                     state.v[i] += (1.0 - g) * dt * state.a[i] + g * dt * a;
                 }
                 state.a.copy_from_slice(&next.a);
+                if let Some(c) = &mut self.correction {
+                    // the lag states and ΔQ of the committed state
+                    c.add(
+                        model,
+                        &self.mass,
+                        (&state.u, &state.v, &state.a),
+                        &state.lag,
+                        dt,
+                        &mut self.damping,
+                    );
+                    state.lag.copy_from_slice(&c.lag_next);
+                    return Ok((it, c.correct(model, r)));
+                }
                 return Ok((it, r));
             }
             if it == self.params.max_iterations {

@@ -9,6 +9,7 @@
 //! those move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`].
 
 use super::aeroelastic::AeroelasticModel;
+use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
 use super::equilibrium::{
     full_equilibrium, modal_coordinates, EquilibriumError, EquilibriumParams,
 };
@@ -154,6 +155,8 @@ pub enum SimulationError {
         error: StepError,
     },
     Stability(StabilityError),
+    /// The lifting-surface correction could not be built.
+    Correction(CorrectionError),
     /// A setting outside its range: name, value, allowed range.
     Setting {
         name: &'static str,
@@ -170,6 +173,7 @@ impl fmt::Display for SimulationError {
             SimulationError::Equilibrium(e) => write!(f, "{e}"),
             SimulationError::Step { time, error } => write!(f, "at t = {time} s: {error}"),
             SimulationError::Stability(e) => write!(f, "{e}"),
+            SimulationError::Correction(e) => write!(f, "{e}"),
             SimulationError::Setting { name, value, range } => {
                 write!(f, "{name} = {value} is outside {range}")
             }
@@ -208,6 +212,9 @@ pub struct Simulation {
     /// (inputs, ZW margin, smallest damping ratio) of the last linearisation for the
     /// stability outputs.
     stability: Option<(Inputs, f64, f64)>,
+    /// The lifting-surface correction at the Mach number it was built for (None with strip
+    /// aerodynamics); rebuilt when Mach moves beyond [`FLUTTER_MACH_TOLERANCE`].
+    correction: Option<Arc<ModalCorrection>>,
 }
 
 /// Relative change of q that triggers a new linearisation for the stability outputs and
@@ -267,6 +274,21 @@ fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationErr
             "finite values",
         );
     }
+    if let crate::aerodynamics::Aerodynamics::LiftingSurface { boxes, lags } =
+        settings.aero.aerodynamics
+    {
+        use crate::aerodynamics::lifting_surface::{MAX_BOXES, MIN_BOXES};
+        if !(MIN_BOXES..=MAX_BOXES).contains(&boxes) {
+            return bad(
+                "solver.lifting_surface_boxes",
+                boxes as f64,
+                "[4, 400] boxes along the root chord",
+            );
+        }
+        if lags > crate::aerodynamics::lifting_surface::rational_fit::MAX_LAGS {
+            return bad("solver.lag_terms", lags as f64, "[0, 4]");
+        }
+    }
     if settings.perturb_mode == 0 || settings.perturb_mode > n {
         return bad(
             "solver.perturb_mode",
@@ -311,27 +333,31 @@ impl Simulation {
         };
         let eq_params = EquilibriumParams::default();
         let zeros = vec![0.0; n];
+        let correction =
+            ModalCorrection::for_model(&model, inputs.mach, settings.static_temperature)
+                .map_err(SimulationError::Correction)?
+                .map(Arc::new);
+        let ops = correction.as_ref().map(|c| c.operators(&fs));
+        let lags = ops.as_ref().map_or(0, |o| o.lag_state_len());
         let (state, stepper, resultants) = match settings.formulation {
             Formulation::Modal | Formulation::Linearised => {
-                let lin = linearise(&model, &fs, &zeros, settings.structural_damping, eq_params)
-                    .map_err(SimulationError::Equilibrium)?;
-                let mut state = State::zeros(n);
+                let lin = linearise(
+                    &model,
+                    &fs,
+                    ops.as_ref(),
+                    &zeros,
+                    settings.structural_damping,
+                    eq_params,
+                )
+                .map_err(SimulationError::Equilibrium)?;
+                let mut state = State::with_lags(n, lags);
                 if settings.start_at_equilibrium {
                     state.u.clone_from(&lin.equilibrium.x);
                 }
                 state.v[settings.perturb_mode - 1] = settings.initial_modal_velocity;
-                let mut k_a = vec![0.0; n * n];
-                for r in 0..n {
-                    for c in 0..n {
-                        let diag = if r == c {
-                            model.omega()[r].powi(2)
-                        } else {
-                            0.0
-                        };
-                        k_a[r * n + c] = diag - lin.stiffness[r * n + c];
-                    }
-                }
-                let mut modal = ModalNewmark::new(&model, params, Some((&k_a, &lin.c_aero)));
+                let mut modal =
+                    ModalNewmark::new(&model, params, Some((&lin.equilibrium.k_aero, &lin.c_aero)))
+                        .with_correction(ops.clone());
                 let resultants = modal
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -344,9 +370,9 @@ impl Simulation {
             }
             Formulation::FullOrder => {
                 let ndof = model.structure.dof_count();
-                let mut state = State::zeros(ndof);
+                let mut state = State::with_lags(ndof, lags);
                 if settings.start_at_equilibrium {
-                    let eq = full_equilibrium(&model, &fs, eq_params)
+                    let eq = full_equilibrium(&model, &fs, ops.as_ref(), eq_params)
                         .map_err(SimulationError::Equilibrium)?;
                     state.u = eq.u;
                 }
@@ -358,7 +384,8 @@ impl Simulation {
                     .zip(model.modes.shape(k))
                     .for_each(|(v, p)| *v = v0 * p);
                 let mut full = FullNewmark::new(&model, params)
-                    .map_err(|error| SimulationError::Step { time: 0.0, error })?;
+                    .map_err(|error| SimulationError::Step { time: 0.0, error })?
+                    .with_correction(ops.clone());
                 let resultants = full
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -378,6 +405,7 @@ impl Simulation {
             flutter: None,
             stepper_inputs: inputs,
             stability: None,
+            correction,
         })
     }
 
@@ -425,48 +453,55 @@ impl Simulation {
         Ok(())
     }
 
-    /// Re-forms the stepper's Jacobians (modal) or linearisation (LTI) at the current inputs
-    /// and re-evaluates the loads.
+    /// Re-forms the stepper's Jacobians (modal) or linearisation (LTI) at the current inputs,
+    /// the correction's operators (and the correction itself when Mach moved beyond
+    /// [`FLUTTER_MACH_TOLERANCE`]), and re-evaluates the loads.
     fn refresh_loads(&mut self) -> Result<(), SimulationError> {
-        let n = self.model.mode_count();
+        if let Some(c) = &self.correction {
+            if (c.mach - self.inputs.mach).abs() > FLUTTER_MACH_TOLERANCE {
+                self.correction = ModalCorrection::for_model(
+                    &self.model,
+                    self.inputs.mach,
+                    self.settings.static_temperature,
+                )
+                .map_err(SimulationError::Correction)?
+                .map(Arc::new);
+            }
+        }
+        let ops = self.operators();
         match &mut self.stepper {
             Stepper::Modal(modal) => {
-                // The Newton matrix only sets the convergence rate, not the answer: it is
-                // re-formed when the inputs moved beyond the recompute tolerances.
+                // The Newton matrix only sets the convergence rate, not the answer: its
+                // SE/LPT Jacobians are re-formed when the inputs moved beyond the recompute
+                // tolerances (the correction in it is exact at every input).
                 let changed = !close_inputs(self.inputs, self.stepper_inputs);
                 if changed {
                     let lin = linearise(
                         &self.model,
                         &self.fs,
+                        ops.as_ref(),
                         &self.state.u,
                         self.settings.structural_damping,
                         EquilibriumParams::default(),
                     )
                     .map_err(SimulationError::Equilibrium)?;
-                    let mut k_a = vec![0.0; n * n];
-                    for r in 0..n {
-                        for c in 0..n {
-                            let diag = if r == c {
-                                self.model.omega()[r].powi(2)
-                            } else {
-                                0.0
-                            };
-                            k_a[r * n + c] = diag - lin.stiffness[r * n + c];
-                        }
-                    }
-                    *modal =
-                        ModalNewmark::new(&self.model, modal.params, Some((&k_a, &lin.c_aero)));
+                    *modal = ModalNewmark::new(
+                        &self.model,
+                        modal.params,
+                        Some((&lin.equilibrium.k_aero, &lin.c_aero)),
+                    );
                     self.stepper_inputs = self.inputs;
                 }
-                let (_, r) = modal
-                    .loads(&self.model, &self.fs, &self.state.u, &self.state.v)
+                modal.set_correction(ops);
+                self.resultants = modal
+                    .resultants(&self.model, &self.fs, &self.state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
-                self.resultants = r;
             }
             Stepper::Linear(lti) => {
                 let lin = linearise(
                     &self.model,
                     &self.fs,
+                    ops.as_ref(),
                     &self.state.u,
                     self.settings.structural_damping,
                     EquilibriumParams::default(),
@@ -474,9 +509,10 @@ impl Simulation {
                 .map_err(SimulationError::Equilibrium)?;
                 *lti = LtiStepper::new(&lin, self.dt);
                 self.stepper_inputs = self.inputs;
-                self.resultants = self.nonlinear_resultants()?;
+                self.resultants = self.linear_resultants(&self.stepper, &self.state)?;
             }
             Stepper::Full(full) => {
+                full.set_correction(ops);
                 let mut probe = self.state.clone();
                 self.resultants = full
                     .initial_acceleration(&self.model, &self.fs, &mut probe)
@@ -486,11 +522,39 @@ impl Simulation {
         Ok(())
     }
 
-    fn nonlinear_resultants(&self) -> Result<Resultants<f64>, SimulationError> {
+    /// The correction's operators at the current flight condition.
+    fn operators(&self) -> Option<CorrectionOperators> {
+        self.correction.as_ref().map(|c| c.operators(&self.fs))
+    }
+
+    /// The lifting-surface correction in use (None with strip aerodynamics).
+    pub fn correction(&self) -> Option<&Arc<ModalCorrection>> {
+        self.correction.as_ref()
+    }
+
+    /// Resultants of a state of the linearised formulation: the nonlinear SE/LPT loads at
+    /// the state plus the correction (its acceleration from the LTI system).
+    fn linear_resultants(
+        &self,
+        stepper: &Stepper,
+        state: &State,
+    ) -> Result<Resultants<f64>, SimulationError> {
         let mut ws = self.model.workspace::<f64>();
-        self.model
-            .modal_loads(&self.fs, &self.state.u, &self.state.v, &mut ws)
-            .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))
+        let mut r = self
+            .model
+            .modal_loads(&self.fs, &state.u, &state.v, &mut ws)
+            .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
+        if let (Some(ops), Stepper::Linear(lti)) = (self.operators(), stepper) {
+            let n = self.model.mode_count();
+            let mut a = vec![0.0; n];
+            lti.acceleration(&state.u, &state.v, &state.lag, &mut a);
+            let mut f = vec![0.0; n + super::correction::RESULTANT_ROWS];
+            ops.force(&state.u, &state.v, &a, &state.lag, &mut f);
+            r.normal_force += f[n];
+            r.pitching_moment += f[n + 1];
+            r.hinge_moment = r.pitching_moment + self.model.aero.hinge_x * r.normal_force;
+        }
+        Ok(r)
     }
 
     /// Advances by `h` \[s\] in sub-steps of at most Δt. Transactional.
@@ -544,6 +608,7 @@ impl Simulation {
                         let lin = linearise(
                             &self.model,
                             &self.fs,
+                            self.operators().as_ref(),
                             &l.x_eq,
                             self.settings.structural_damping,
                             EquilibriumParams::default(),
@@ -551,11 +616,12 @@ impl Simulation {
                         .map_err(SimulationError::Equilibrium)?;
                         *l = LtiStepper::new(&lin, sub);
                     }
-                    l.step(&mut trial_state.u, &mut trial_state.v);
+                    l.step(&mut trial_state.u, &mut trial_state.v, &mut trial_state.lag);
                     if !trial_state
                         .u
                         .iter()
                         .chain(&trial_state.v)
+                        .chain(&trial_state.lag)
                         .all(|v| v.is_finite())
                     {
                         return Err(fail(StepError::NonFinite));
@@ -564,13 +630,16 @@ impl Simulation {
             }
         }
         if let Stepper::Linear(_) = trial_stepper {
-            let mut ws = self.model.workspace::<f64>();
             resultants = self
-                .model
-                .modal_loads(&self.fs, &trial_state.u, &trial_state.v, &mut ws)
-                .map_err(|e| SimulationError::Step {
-                    time: t0 + h,
-                    error: StepError::Aerodynamics(e),
+                .linear_resultants(&trial_stepper, &trial_state)
+                .map_err(|e| match e {
+                    SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)) => {
+                        SimulationError::Step {
+                            time: t0 + h,
+                            error: StepError::Aerodynamics(e),
+                        }
+                    }
+                    e => e,
                 })?;
         }
         self.state = trial_state;
@@ -660,6 +729,7 @@ impl Simulation {
                 ..FlutterParams::default()
             };
             let r = FlutterAnalysis::new(&self.model, key.0, key.1, params)
+                .with_correction(self.correction.as_deref())
                 .run()
                 .map_err(SimulationError::Stability)?;
             self.flutter = Some((
@@ -684,6 +754,7 @@ impl Simulation {
                 let lin = linearise(
                     &self.model,
                     &self.fs,
+                    self.operators().as_ref(),
                     &vec![0.0; self.model.mode_count()],
                     self.settings.structural_damping,
                     EquilibriumParams::default(),
@@ -736,8 +807,10 @@ impl Simulation {
                 .u
                 .iter()
                 .chain(&self.state.v)
-                .chain(&self.state.a),
+                .chain(&self.state.a)
+                .chain(&self.state.lag),
         );
+        out.push(self.correction.as_ref().map_or(0.0, |c| c.mach));
         let r = &self.resultants;
         out.extend([
             r.normal_force,
@@ -770,6 +843,7 @@ impl Simulation {
             Stepper::Linear(l) => {
                 out.push(l.dt);
                 out.extend(l.transition.iter());
+                out.extend(l.acceleration_rows.iter());
                 out.extend(&l.x_eq);
             }
         }
@@ -804,6 +878,24 @@ impl Simulation {
             u: take(len)?,
             v: take(len)?,
             a: take(len)?,
+            lag: take(self.state.lag.len())?,
+        };
+        let correction_mach = take(1)?[0];
+        let correction = match &self.correction {
+            None if correction_mach == 0.0 => None,
+            Some(c) if c.mach == correction_mach => Some(c.clone()),
+            Some(_) if correction_mach > 1.0 => ModalCorrection::for_model(
+                &self.model,
+                correction_mach,
+                self.settings.static_temperature,
+            )
+            .map_err(|_| "simulation state: the lifting-surface correction cannot be rebuilt")?
+            .map(Arc::new),
+            _ => {
+                return Err(
+                    "simulation state has an invalid lifting-surface correction Mach number",
+                )
+            }
         };
         let r = take(4)?;
         let resultants = Resultants {
@@ -832,6 +924,7 @@ impl Simulation {
         ));
         let fs = free_stream(&self.settings, inputs)
             .map_err(|_| "simulation state has an invalid flight condition")?;
+        let ops = correction.as_ref().map(|c| c.operators(&fs));
         let n = self.model.mode_count();
         let dt = take(1)?[0];
         if !(dt.is_finite() && dt > 0.0) {
@@ -853,7 +946,8 @@ impl Simulation {
                     &self.model,
                     params,
                     jac.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
-                );
+                )
+                .with_correction(ops);
                 stepper.set_rate(rate);
                 Stepper::Modal(stepper)
             }
@@ -861,14 +955,18 @@ impl Simulation {
                 let params = NewmarkParams { dt, ..f.params };
                 Stepper::Full(Box::new(
                     FullNewmark::new(&self.model, params)
-                        .map_err(|_| "cannot factorise the full-order step matrix")?,
+                        .map_err(|_| "cannot factorise the full-order step matrix")?
+                        .with_correction(ops),
                 ))
             }
-            Stepper::Linear(_) => {
-                let t = take(4 * n * n)?;
+            Stepper::Linear(l) => {
+                let size = l.transition.nrows();
+                let t = take(size * size)?;
+                let rows = take(n * size)?;
                 let x_eq = take(n)?;
                 Stepper::Linear(LtiStepper::from_parts(
-                    nalgebra::DMatrix::from_vec(2 * n, 2 * n, t),
+                    nalgebra::DMatrix::from_vec(size, size, t),
+                    nalgebra::DMatrix::from_vec(n, size, rows),
                     x_eq,
                     dt,
                 ))
@@ -890,6 +988,7 @@ impl Simulation {
             flutter,
             stepper_inputs,
             stability,
+            correction,
             ..self.clone()
         };
         Ok(())

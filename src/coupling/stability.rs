@@ -5,8 +5,15 @@
 //! About an equilibrium x_e, with K_a = ∂Q/∂x and C_a = ∂Q/∂ẋ exact (dual numbers):
 //! ẍ + (C_s − C_a) ẋ + (Ω² − K_a) x = 0, C_s = diag(2 ζ_s ω). The state matrix
 //! A = [[0, I], [−(Ω² − K_a), −(C_s − C_a)]] has eigenvalues λ = −ζ ω_n ± i ω_d.
+//!
+//! With the lifting-surface correction ([`super::correction`]) in its time-domain form,
+//! M ẍ + D ẋ + S x = Σ_l L_l x_l, ẋ_l = ẋ − λ_l x_l, with M = I − q(b/U)² A₂,
+//! D = C_s − C_a − q(b/U) A₁, S = Ω² − K_a − q A₀, L_l = q A_{2+l}: the state
+//! z = [x; ẋ; x_1 … x_L] has the (2 + L) n × (2 + L) n matrix
+//! A = [[0, I, 0…], [−M⁻¹S, −M⁻¹D, M⁻¹L_1 …], [0, I, −λ_1 I, …], …].
 
 use super::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
+use super::correction::{CorrectionOperators, ModalCorrection};
 use super::equilibrium::{
     modal_equilibrium, EquilibriumError, EquilibriumParams, ModalEquilibrium,
 };
@@ -26,11 +33,15 @@ pub struct Linearisation {
     pub n: usize,
     /// Equilibrium.
     pub equilibrium: ModalEquilibrium,
-    /// ∂Q/∂ẋ (row-major n × n).
+    /// ∂Q/∂ẋ of the SE/LPT loads (row-major n × n).
     pub c_aero: Vec<f64>,
-    /// Stiffness Ω² − K_a and damping C_s − C_a of the LTI system (row-major n × n).
+    /// Stiffness S and damping D of the LTI system (row-major n × n; module docs).
     pub stiffness: Vec<f64>,
     pub damping: Vec<f64>,
+    /// Mass M = I − q(b/U)² A₂ (row-major n × n; the identity without the correction).
+    pub mass: Vec<f64>,
+    /// The correction's lag terms (λ_l \[1/s\], L_l row-major n × n).
+    pub lags: Vec<(f64, Vec<f64>)>,
 }
 
 /// One aeroelastic mode of the LTI system.
@@ -90,16 +101,18 @@ impl fmt::Display for StabilityError {
 
 impl std::error::Error for StabilityError {}
 
-/// Linearises about the static equilibrium at `fs` (found from `x0` by Newton).
+/// Linearises about the static equilibrium at `fs` (found from `x0` by Newton), with the
+/// lifting-surface correction's operators at `fs` if given.
 pub fn linearise(
     model: &AeroelasticModel,
     fs: &FreeStream,
+    correction: Option<&CorrectionOperators>,
     x0: &[f64],
     structural_damping: f64,
     params: EquilibriumParams,
 ) -> Result<Linearisation, EquilibriumError> {
     let n = model.mode_count();
-    let eq = modal_equilibrium(model, fs, x0, params)?;
+    let eq = modal_equilibrium(model, fs, correction, x0, params)?;
     // K_aero at x_e is the equilibrium's own (its final dual pass is at x_e, the pass that
     // `jacobians` would repeat: the same numbers): only C_aero needs evaluating, in ⌈n/8⌉
     // velocity-only passes instead of ⌈2n/8⌉ (equal to round-off: the constant-input path
@@ -109,23 +122,38 @@ pub fn linearise(
     let w = model.omega();
     let mut stiffness = vec![0.0; n * n];
     let mut damping = vec![0.0; n * n];
-    for r in 0..n {
+    let mut mass = vec![0.0; n * n];
+    for (r, w_r) in w.iter().enumerate() {
         for c in 0..n {
             let diag = r == c;
-            stiffness[r * n + c] = if diag { w[r] * w[r] } else { 0.0 } - k_aero[r * n + c];
-            damping[r * n + c] = if diag {
-                2.0 * structural_damping * w[r]
+            let i = r * n + c;
+            let (kc, cc, mc) = correction.map_or((0.0, 0.0, 0.0), |k| {
+                (k.stiffness[i], k.damping[i], k.mass[i])
+            });
+            stiffness[i] = if diag { w_r * w_r } else { 0.0 } - k_aero[i] - kc;
+            damping[i] = if diag {
+                2.0 * structural_damping * w_r
             } else {
                 0.0
-            } - c_aero[r * n + c];
+            } - c_aero[i]
+                - cc;
+            mass[i] = f64::from(u8::from(diag)) - mc;
         }
     }
+    let lags = correction.map_or_else(Vec::new, |k| {
+        k.lags
+            .iter()
+            .map(|(rate, m)| (*rate, m[..n * n].to_vec()))
+            .collect()
+    });
     Ok(Linearisation {
         n,
         equilibrium: eq,
         c_aero,
         stiffness,
         damping,
+        mass,
+        lags,
     })
 }
 
@@ -163,15 +191,57 @@ fn damping_jacobian(
 }
 
 impl Linearisation {
-    /// The 2n × 2n state matrix A of ż = A z, z = [x; ẋ].
+    /// Size of the state z = [x; ẋ; x_1 … x_L]: (2 + L) n.
+    pub fn state_size(&self) -> usize {
+        (2 + self.lags.len()) * self.n
+    }
+
+    /// The state matrix A of ż = A z, z = [x; ẋ; x_1 … x_L] (module docs); 2n × 2n without
+    /// the correction.
     pub fn state_matrix(&self) -> DMatrix<f64> {
         let n = self.n;
-        DMatrix::from_fn(2 * n, 2 * n, |r, c| match (r < n, c < n) {
-            (true, true) => 0.0,
-            (true, false) => f64::from(u8::from(c - n == r)),
-            (false, true) => -self.stiffness[(r - n) * n + c],
-            (false, false) => -self.damping[(r - n) * n + c - n],
-        })
+        let size = self.state_size();
+        // The ẍ rows, M⁻¹ [−S, −D, L_1, …], in the columns of z.
+        let mut rows = DMatrix::<f64>::zeros(n, size);
+        for r in 0..n {
+            for c in 0..n {
+                rows[(r, c)] = -self.stiffness[r * n + c];
+                rows[(r, n + c)] = -self.damping[r * n + c];
+                for (l, (_, lm)) in self.lags.iter().enumerate() {
+                    rows[(r, (2 + l) * n + c)] = lm[r * n + c];
+                }
+            }
+        }
+        if !self.mass_is_identity() {
+            let m = DMatrix::from_row_slice(n, n, &self.mass);
+            rows = m
+                .lu()
+                .solve(&rows)
+                .unwrap_or_else(|| DMatrix::from_element(n, size, f64::NAN));
+        }
+        let mut a = DMatrix::<f64>::zeros(size, size);
+        for r in 0..n {
+            a[(r, n + r)] = 1.0;
+            for c in 0..size {
+                a[(n + r, c)] = rows[(r, c)];
+            }
+        }
+        for (l, (rate, _)) in self.lags.iter().enumerate() {
+            let base = (2 + l) * n;
+            for r in 0..n {
+                a[(base + r, n + r)] = 1.0;
+                a[(base + r, base + r)] = -rate;
+            }
+        }
+        a
+    }
+
+    fn mass_is_identity(&self) -> bool {
+        let n = self.n;
+        self.mass
+            .iter()
+            .enumerate()
+            .all(|(i, &m)| m == f64::from(u8::from(i / n == i % n)))
     }
 
     /// The n aeroelastic modes (eigenvalues with ω_d ≥ 0; real pairs count as two
@@ -284,6 +354,7 @@ pub struct FlutterAnalysis<'a> {
     mach: f64,
     alpha: f64,
     params: FlutterParams,
+    correction: Option<&'a ModalCorrection>,
 }
 
 impl<'a> FlutterAnalysis<'a> {
@@ -293,7 +364,15 @@ impl<'a> FlutterAnalysis<'a> {
             mach,
             alpha,
             params,
+            correction: None,
         }
+    }
+
+    /// The analysis with the lifting-surface correction (built at this Mach number; None:
+    /// strip theory alone).
+    pub fn with_correction(mut self, correction: Option<&'a ModalCorrection>) -> Self {
+        self.correction = correction;
+        self
     }
 
     fn free_stream(&self, q: f64) -> Result<FreeStream, StabilityError> {
@@ -309,9 +388,11 @@ impl<'a> FlutterAnalysis<'a> {
     /// Linearisation at q from a warm start.
     pub fn at(&self, q: f64, x0: &[f64]) -> Result<Linearisation, StabilityError> {
         let fs = self.free_stream(q)?;
+        let ops = self.correction.map(|c| c.operators(&fs));
         linearise(
             self.model,
             &fs,
+            ops.as_ref(),
             x0,
             self.params.structural_damping,
             self.params.equilibrium,
@@ -644,6 +725,7 @@ mod tests {
             let lin = linearise(
                 &model,
                 &fs,
+                None,
                 &vec![0.0; n],
                 0.01,
                 EquilibriumParams::default(),
@@ -688,7 +770,15 @@ mod tests {
             static_temperature: None,
         })
         .unwrap();
-        let mut lin = linearise(&model, &fs, &[0.0; 4], 0.0, EquilibriumParams::default()).unwrap();
+        let mut lin = linearise(
+            &model,
+            &fs,
+            None,
+            &[0.0; 4],
+            0.0,
+            EquilibriumParams::default(),
+        )
+        .unwrap();
         assert_eq!(lin.modes().unwrap().len(), 4);
         lin.stiffness[1] = f64::NAN;
         let err = lin.modes().unwrap_err();

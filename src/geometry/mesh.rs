@@ -110,6 +110,68 @@ impl Mesh {
     }
 }
 
+/// Weights of the bilinear interpolation of a nodal field at one point of the planform
+/// ([`Mesh::stencil`]): the value there is Σ `value[a]` f(`nodes[a]`), its streamwise
+/// derivative ∂f/∂x at constant y is Σ `d_dx[a]` f(`nodes[a]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stencil {
+    pub nodes: [usize; 4],
+    pub value: [f64; 4],
+    /// [1/m].
+    pub d_dx: [f64; 4],
+}
+
+impl Mesh {
+    /// The interpolation stencil of the point (x, y) \[m\], clamped into the planform.
+    ///
+    /// Node lines are at constant y, so on element (i, j) the isoparametric coordinate
+    /// η = (y − y_j)/(y_{j+1} − y_j) follows from y alone; at that η the chordwise stations
+    /// x_i(η) = (1 − η) x_{i,j} + η x_{i,j+1} are increasing in i, the element is the one
+    /// with x_i(η) ≤ x ≤ x_{i+1}(η) and ξ = (x − x_i(η))/(x_{i+1}(η) − x_i(η)); the bilinear
+    /// shape functions are then evaluated at (ξ, η), and ∂/∂x at constant y is
+    /// (∂/∂ξ)/(x_{i+1}(η) − x_i(η)).
+    pub fn stencil(&self, x: f64, y: f64) -> Stencil {
+        let (nc, ns) = (self.n_c, self.n_s);
+        let (y0, y1) = (self.y[self.node(0, 0)], self.y[self.node(0, ns)]);
+        let dy = (y1 - y0) / ns as f64;
+        let t = ((y - y0) / dy).clamp(0.0, ns as f64);
+        let j = (t.floor() as usize).min(ns - 1);
+        let eta = t - j as f64;
+        let station =
+            |i: usize| (1.0 - eta) * self.x[self.node(i, j)] + eta * self.x[self.node(i, j + 1)];
+        let x = x.clamp(station(0), station(nc));
+        // the last station not beyond x, and the element that starts there
+        let (mut lo, mut hi) = (0, nc);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if station(mid) <= x {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let i = lo;
+        let (xa, xb) = (station(i), station(i + 1));
+        let len = xb - xa;
+        let xi = ((x - xa) / len).clamp(0.0, 1.0);
+        Stencil {
+            nodes: [
+                self.node(i, j),
+                self.node(i + 1, j),
+                self.node(i + 1, j + 1),
+                self.node(i, j + 1),
+            ],
+            value: [
+                (1.0 - xi) * (1.0 - eta),
+                xi * (1.0 - eta),
+                xi * eta,
+                (1.0 - xi) * eta,
+            ],
+            d_dx: [-(1.0 - eta) / len, (1.0 - eta) / len, eta / len, -eta / len],
+        }
+    }
+}
+
 /// Chordwise distance from the leading edge and thickness of node `i` of a strip whose
 /// region boundaries are `breaks` = [0, l_LE, c − l_TE, c] and region element counts
 /// `split`.
@@ -160,6 +222,50 @@ mod tests {
         let (a, b, w) = mesh.tip_mid_chord();
         assert_eq!((a, b), (mesh.node(9, 44), mesh.node(10, 44)));
         assert!((w - 1.0).abs() < 1e-12);
+    }
+
+    /// The stencil reproduces the fields the isoparametric bilinear elements represent
+    /// exactly on any grid (linear ones, a + b x + c y) and their x-derivative, on swept
+    /// untapered and tapered grids, and clamps points outside the planform onto it.
+    #[test]
+    fn stencil_interpolates_bilinear_fields() {
+        for tip in [0.1, 0.06] {
+            let mut d = FinDefinition::default();
+            d.planform.tip_chord = tip;
+            d.mesh.chordwise = 7;
+            d.mesh.spanwise = 5;
+            let mesh = Mesh::new(&Fin::new(d).unwrap());
+            let f = |x: f64, y: f64| 1.0 + 2.0 * x - 3.0 * y;
+            let fx = |_x: f64, _y: f64| 2.0;
+            let nodal: Vec<f64> = (0..mesh.node_count())
+                .map(|n| f(mesh.x[n], mesh.y[n]))
+                .collect();
+            let eval = |x: f64, y: f64| {
+                let s = mesh.stencil(x, y);
+                let v: f64 = (0..4).map(|a| s.value[a] * nodal[s.nodes[a]]).sum();
+                let d: f64 = (0..4).map(|a| s.d_dx[a] * nodal[s.nodes[a]]).sum();
+                (v, d)
+            };
+            for (y, u) in [
+                (0.0, 0.0),
+                (0.013, 0.3),
+                (0.1, 0.55),
+                (0.2199, 0.97),
+                (0.22, 1.0),
+            ] {
+                let fin = Fin::new(d).unwrap();
+                let x = fin.leading_edge_at(y) + u * fin.chord_at(y);
+                let (v, dv) = eval(x, y);
+                assert!((v - f(x, y)).abs() < 1e-12, "tip {tip}: f({x}, {y}) = {v}");
+                assert!(
+                    (dv - fx(x, y)).abs() < 1e-9,
+                    "tip {tip}: fx({x}, {y}) = {dv}"
+                );
+            }
+            // outside: clamped to the nearest edge station
+            let (v, _) = eval(-1.0, 0.0);
+            assert!((v - f(0.0, 0.0)).abs() < 1e-12);
+        }
     }
 
     #[test]

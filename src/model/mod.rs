@@ -37,7 +37,8 @@
 //!   communication step can be retried.
 
 use crate::aerodynamics::strip::piston_coefficients::CoefficientSet;
-use crate::aerodynamics::strip::piston_theory::PistonOrder;
+use crate::aerodynamics::strip::piston_theory::{PistonDownwash, PistonOrder};
+use crate::aerodynamics::Aerodynamics;
 use crate::coupling::simulation::{
     FlutterOutputs, Formulation, Inputs, Outputs, Simulation, SimulationError, SimulationSettings,
 };
@@ -73,7 +74,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 /// Format version of the model's part of a serialised FMU state.
-const STATE_VERSION: u8 = 1;
+const STATE_VERSION: u8 = 2;
 
 /// Tip deflection, in multiples of `section.thickness`, beyond which the linear
 /// (small-deflection) plate model is considered outside its validity; crossing it is logged
@@ -222,12 +223,35 @@ impl FinModel {
                 )))
             }
         };
+        let piston_downwash = match self.integer(vr::PISTON_DOWNWASH) {
+            1 => PistonDownwash::Motion,
+            2 => PistonDownwash::SurfaceInclination,
+            v => {
+                return Err(ModelError::error(format!(
+                    "solver.piston_downwash = {v} is not one of 1..2"
+                )))
+            }
+        };
+        let aerodynamics = match self.integer(vr::AERODYNAMICS) {
+            1 => Aerodynamics::LiftingSurface {
+                boxes: usize::try_from(self.integer(vr::LIFTING_SURFACE_BOXES)).unwrap_or(0),
+                lags: usize::try_from(self.integer(vr::LAG_TERMS)).unwrap_or(0),
+            },
+            2 => Aerodynamics::Strip,
+            v => {
+                return Err(ModelError::error(format!(
+                    "solver.aerodynamics = {v} is not one of 1..2"
+                )))
+            }
+        };
         let t = self.real(vr::STATIC_TEMPERATURE);
         Ok(SimulationSettings {
             formulation,
             aero: crate::aerodynamics::loads::AeroSettings {
                 piston_order,
                 coefficients,
+                piston_downwash,
+                aerodynamics,
             },
             structural_damping: self.real(vr::STRUCTURAL_DAMPING),
             dt: self.real(vr::DT),

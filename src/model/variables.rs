@@ -110,6 +110,14 @@ pub mod vr {
     pub const INITIAL_MODAL_VELOCITY: ValueReference = 409;
     /// Parameter `solver.perturb_mode` (Integer).
     pub const PERTURB_MODE: ValueReference = 410;
+    /// Parameter `solver.aerodynamics` (Enumeration `Aerodynamics`).
+    pub const AERODYNAMICS: ValueReference = 411;
+    /// Parameter `solver.lifting_surface_boxes` (Integer).
+    pub const LIFTING_SURFACE_BOXES: ValueReference = 412;
+    /// Parameter `solver.lag_terms` (Integer).
+    pub const LAG_TERMS: ValueReference = 413;
+    /// Parameter `solver.piston_downwash` (Enumeration `PistonDownwash`).
+    pub const PISTON_DOWNWASH: ValueReference = 414;
 
     /// Calculated parameter `f[1]`; `f[i]` is `F_FIRST + i - 1` for `i` in `1..=MAX_MODES`.
     pub const F_FIRST: ValueReference = 500;
@@ -168,8 +176,52 @@ pub static FORMULATION: EnumerationType = EnumerationType {
     ],
 };
 
+/// `solver.aerodynamics`: the aerodynamic method (physics.md section 4.3a).
+pub static AERODYNAMICS: EnumerationType = EnumerationType {
+    name: "Aerodynamics",
+    description: "Aerodynamics of the loads",
+    items: &[
+        EnumerationItem {
+            name: "LiftingSurface",
+            value: 1,
+            description: "SE/LPT with the linear supersonic lifting-surface correction (tip and \
+                          root Mach cones, sweep, frequency dependence)",
+        },
+        EnumerationItem {
+            name: "Strip",
+            value: 2,
+            description: "SE/LPT on 2-D strips alone",
+        },
+    ],
+};
+
+/// `solver.piston_downwash`: the steady downwash w0 of local piston theory (section 4.3).
+pub static PISTON_DOWNWASH: EnumerationType = EnumerationType {
+    name: "PistonDownwash",
+    description: "Steady normal velocity w0 about which local piston theory is expanded",
+    items: &[
+        EnumerationItem {
+            name: "Motion",
+            value: 1,
+            description: "w0 = 0: the SE flow is tangent to the deformed surface, LPT sees the \
+                          motion-induced normal velocity only",
+        },
+        EnumerationItem {
+            name: "SurfaceInclination",
+            value: 2,
+            description: "w0 = V_SE tan(surface inclination), the dissertation's form (counts \
+                          the steady turn twice; for comparison)",
+        },
+    ],
+};
+
 /// Every enumeration type, in `<TypeDefinitions>` order.
-pub static ENUMERATION_TYPES: &[&EnumerationType] = &[&PISTON_COEFFICIENTS, &FORMULATION];
+pub static ENUMERATION_TYPES: &[&EnumerationType] = &[
+    &PISTON_COEFFICIENTS,
+    &FORMULATION,
+    &AERODYNAMICS,
+    &PISTON_DOWNWASH,
+];
 macro_rules! modal_coordinate {
     ($i:literal) => {
         Variable::real(
@@ -522,6 +574,40 @@ pub static VARIABLES: &[Variable] = &[
     .parameter(Start::Integer(1))
     .min(1.0)
     .max(MAX_MODES as f64),
+    Variable::enumeration(
+        &AERODYNAMICS,
+        "solver.aerodynamics",
+        vr::AERODYNAMICS,
+        "Aerodynamics: SE/LPT with the lifting-surface correction, or strips alone",
+    )
+    .parameter(Start::Integer(1)),
+    Variable::integer(
+        "solver.lifting_surface_boxes",
+        vr::LIFTING_SURFACE_BOXES,
+        "Mach boxes along the root chord of the lifting-surface correction",
+    )
+    .parameter(Start::Integer(
+        crate::aerodynamics::lifting_surface::DEFAULT_BOXES as i32,
+    ))
+    .min(crate::aerodynamics::lifting_surface::MIN_BOXES as f64)
+    .max(crate::aerodynamics::lifting_surface::MAX_BOXES as f64),
+    Variable::integer(
+        "solver.lag_terms",
+        vr::LAG_TERMS,
+        "Lag terms of the rational function approximation of the lifting-surface correction",
+    )
+    .parameter(Start::Integer(
+        crate::aerodynamics::lifting_surface::DEFAULT_LAGS as i32,
+    ))
+    .min(0.0)
+    .max(4.0),
+    Variable::enumeration(
+        &PISTON_DOWNWASH,
+        "solver.piston_downwash",
+        vr::PISTON_DOWNWASH,
+        "Steady downwash w0 of local piston theory: 0 (Motion) or the surface inclination",
+    )
+    .parameter(Start::Integer(1)),
     // ---- calculated parameters ----
     natural_frequency!(1),
     natural_frequency!(2),

@@ -6,14 +6,35 @@
 //!
 //! P_PT = γ P_SE [ c1 (w1/a) + c2 (2 w0 w1 + w1²)/a² + c3 (3 w0² w1 + 3 w0 w1² + w1³)/a³ ],
 //!
-//! a = a_SE, with w1 the surface's normal velocity into the flow and w0 = V_SE tan δ_s the
-//! steady downwash of the local surface inclination δ_s to the free stream. It is the
-//! cubic piston expansion γ P [c1 W + c2 W² + c3 W³] in W = (w0 + w1)/a with the steady
-//! part (w1 = 0) removed, since the SE solution already carries it.
+//! a = a_SE, with w1 the surface's normal velocity into the flow and w0 the steady normal
+//! velocity relative to the local flow. It is the cubic piston expansion
+//! γ P [c1 W + c2 W² + c3 W³] in W = (w0 + w1)/a with the steady part (w1 = 0) removed,
+//! since the SE solution already carries it.
+//!
+//! Which w0 ([`PistonDownwash`]): the SE state is computed on the instantaneous deformed
+//! surface, so the local flow it describes is already tangent to the surface and the steady
+//! normal velocity relative to it is zero: **w0 = 0** (the default, [`PistonDownwash::Motion`]:
+//! LPT sees the motion-induced normal velocity only; physics.md §4.3 as corrected). The
+//! dissertation's reading (its §4.3.2), w0 = V_SE tan δ_s with δ_s the local surface
+//! inclination to the free stream, expands about a flow that has not turned and so counts
+//! the steady turn twice; it is kept as [`PistonDownwash::SurfaceInclination`] for
+//! comparison with the dissertation.
 
 use super::piston_coefficients::{piston_coefficients_prepared, CoefficientSet};
 use crate::aerodynamics::dual::Scalar;
 use std::fmt;
+
+/// The steady normal velocity w0 about which the piston expansion is taken (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PistonDownwash {
+    /// w0 = 0: the SE flow is tangent to the deformed surface; LPT sees the motion only
+    /// (default).
+    #[default]
+    Motion,
+    /// w0 = V_SE tan δ_s, δ_s the surface inclination to the free stream (the
+    /// dissertation's form, which counts the steady turn twice).
+    SurfaceInclination,
+}
 
 /// Order of the piston expansion kept in the unsteady increment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

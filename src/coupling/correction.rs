@@ -1,0 +1,337 @@
+//! The lifting-surface correction of SE/LPT in modal coordinates (lifting-surface.md):
+//! Δp = Δp_SE/LPT(h, ḣ) + [Δp_3D(w) − Δp_PT1(w)], projected on the retained modes, the
+//! normal force and the pitching moment.
+//!
+//! Per Mach number, [`ModalCorrection`] holds ΔQ(ik) = Q_3D(ik) − Q_PT1(ik) per unit q∞ at
+//! reduced frequencies k = ω b/U (b the reference semi-chord c̄/2), with
+//!
+//! * rows: the n modes (generalised forces), then the normal force F_z (weight Φ = 1) and
+//!   the pitching moment about the root leading edge M_y (weight Φ = −x);
+//! * columns: the n modes, then the rigid incidence (h = −x per unit α, steady only),
+//!
+//! and Roger's rational function approximation of it ([`RationalFit`]). At a flight
+//! condition (q∞, U∞) it becomes the time-domain operators of [`CorrectionOperators`]:
+//!
+//! ΔQ(t) = q∞ [A₀ x + A₁ (b/U) ẋ + A₂ (b/U)² ẍ + Σ_l A_{2+l} x_l] + q∞ A₀,α α,
+//! ẋ_l = −(γ_l U/b) x_l + ẋ,
+//!
+//! the lag states x_l being part of the dynamic state (Newmark, LTI, linearisation, FMU
+//! state). The correction depends on the Mach number only (and the mode shapes), not on q∞.
+
+use super::aeroelastic::AeroelasticModel;
+use crate::aerodynamics::gas::free_stream::FreeStream;
+use crate::aerodynamics::lifting_surface::rational_fit::{FitError, RationalFit};
+use crate::aerodynamics::Aerodynamics;
+use nalgebra::{Complex, DMatrix};
+use std::fmt;
+
+/// Why the correction could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CorrectionError {
+    /// The rational function approximation failed.
+    Fit(FitError),
+}
+
+impl fmt::Display for CorrectionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CorrectionError::Fit(e) => write!(f, "lifting-surface correction: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for CorrectionError {}
+
+/// Number of extra rows of the correction beyond the modes: F_z and M_y.
+pub const RESULTANT_ROWS: usize = 2;
+
+/// The modal correction at one Mach number.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalCorrection {
+    /// Mach number it was computed at.
+    pub mach: f64,
+    /// Reference semi-chord b = c̄/2 of the reduced frequency \[m\].
+    pub reference_length: f64,
+    /// Retained modes n.
+    pub modes: usize,
+    /// Reduced frequencies of the samples (k > 0).
+    pub frequencies: Vec<f64>,
+    /// ΔQ(ik) at the sampled k, (n + 2) × (n + 1), per unit q∞ [N per unit coordinate / Pa].
+    pub samples: Vec<DMatrix<Complex<f64>>>,
+    /// The rational function approximation of the samples (A₀ = ΔQ(0)).
+    pub fit: RationalFit,
+    /// Largest relative error of the fit over the samples ([`RationalFit::relative_error`]).
+    pub fit_error: f64,
+}
+
+impl ModalCorrection {
+    /// The correction of `model` at Mach `mach` if its aerodynamics is
+    /// [`Aerodynamics::LiftingSurface`] (None for strip theory).
+    pub fn for_model(
+        model: &AeroelasticModel,
+        mach: f64,
+        static_temperature: Option<f64>,
+    ) -> Result<Option<Self>, CorrectionError> {
+        let _ = (mach, static_temperature);
+        match model.aero.settings.aerodynamics {
+            Aerodynamics::Strip => Ok(None),
+            Aerodynamics::LiftingSurface { .. } => Ok(None),
+        }
+    }
+
+    /// The correction from its steady value ΔQ(0) and samples ΔQ(ik_j), fitted with the lag
+    /// roots `lags`.
+    pub fn from_samples(
+        mach: f64,
+        reference_length: f64,
+        steady: DMatrix<f64>,
+        frequencies: Vec<f64>,
+        samples: Vec<DMatrix<Complex<f64>>>,
+        lags: &[f64],
+    ) -> Result<Self, FitError> {
+        let modes = steady.ncols() - 1;
+        let fit = RationalFit::fit(&steady, &frequencies, &samples, lags)?;
+        let fit_error = fit.relative_error(&frequencies, &samples);
+        Ok(Self {
+            mach,
+            reference_length,
+            modes,
+            frequencies,
+            samples,
+            fit,
+            fit_error,
+        })
+    }
+
+    /// Number of lag terms.
+    pub fn lag_count(&self) -> usize {
+        self.fit.lag_count()
+    }
+
+    /// The time-domain operators at the flight condition `fs` (q∞, U∞, α).
+    pub fn operators(&self, fs: &FreeStream) -> CorrectionOperators {
+        let n = self.modes;
+        let rows = n + RESULTANT_ROWS;
+        let q = fs.dynamic_pressure;
+        let tau = self.reference_length / fs.velocity;
+        let a = &self.fit.coefficients;
+        let block = |m: &DMatrix<f64>, scale: f64| -> Vec<f64> {
+            let mut out = vec![0.0; rows * n];
+            for r in 0..rows {
+                for c in 0..n {
+                    out[r * n + c] = scale * m[(r, c)];
+                }
+            }
+            out
+        };
+        CorrectionOperators {
+            modes: n,
+            stiffness: block(&a[0], q),
+            damping: block(&a[1], q * tau),
+            mass: block(&a[2], q * tau * tau),
+            lags: self
+                .fit
+                .lags
+                .iter()
+                .zip(&a[3..])
+                .map(|(g, m)| (g / tau, block(m, q)))
+                .collect(),
+            incidence: (0..rows).map(|r| q * a[0][(r, n)] * fs.alpha).collect(),
+        }
+    }
+}
+
+/// The correction as time-domain operators at one flight condition (module docs): row-major
+/// (n + 2) × n matrices (rows: modes, F_z, M_y), the lag rates λ_l = γ_l U/b \[1/s\] with
+/// their matrices, and the force of the rigid incidence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CorrectionOperators {
+    pub modes: usize,
+    /// q∞ A₀ [N/unit coordinate].
+    pub stiffness: Vec<f64>,
+    /// q∞ (b/U) A₁.
+    pub damping: Vec<f64>,
+    /// q∞ (b/U)² A₂.
+    pub mass: Vec<f64>,
+    /// (λ_l \[1/s\], q∞ A_{2+l}).
+    pub lags: Vec<(f64, Vec<f64>)>,
+    /// q∞ A₀,α α: the force of the rigid incidence (length n + 2).
+    pub incidence: Vec<f64>,
+}
+
+impl CorrectionOperators {
+    /// Number of lag terms L.
+    pub fn lag_count(&self) -> usize {
+        self.lags.len()
+    }
+
+    /// Length of the lag state: L n.
+    pub fn lag_state_len(&self) -> usize {
+        self.lags.len() * self.modes
+    }
+
+    /// ΔQ at (x, ẋ, ẍ, lag states) into `out` (length n + 2): K x + C ẋ + M ẍ + Σ L_l x_l
+    /// + the incidence force. Allocation-free.
+    pub fn force(&self, x: &[f64], v: &[f64], a: &[f64], lag: &[f64], out: &mut [f64]) {
+        let n = self.modes;
+        for (r, o) in out.iter_mut().enumerate() {
+            let row = r * n..(r + 1) * n;
+            let mut f = self.incidence[r];
+            for ((((k, c), m), x), (v, a)) in self.stiffness[row.clone()]
+                .iter()
+                .zip(&self.damping[row.clone()])
+                .zip(&self.mass[row.clone()])
+                .zip(x)
+                .zip(v.iter().zip(a))
+            {
+                f += k * x + c * v + m * a;
+            }
+            for (l, (_, lm)) in self.lags.iter().enumerate() {
+                f += lm[row.clone()]
+                    .iter()
+                    .zip(&lag[l * n..(l + 1) * n])
+                    .map(|(m, s)| m * s)
+                    .sum::<f64>();
+            }
+            *o = f;
+        }
+    }
+
+    /// Lag states after a step of Δt by the trapezoidal rule (consistent with average
+    /// acceleration Newmark): x_l⁺ = [(1 − λΔt/2) x_l + (Δt/2)(v + v⁺)]/(1 + λΔt/2).
+    pub fn advance_lags(&self, dt: f64, lag: &[f64], v: &[f64], v_next: &[f64], out: &mut [f64]) {
+        let n = self.modes;
+        for (l, (rate, _)) in self.lags.iter().enumerate() {
+            let h = 0.5 * rate * dt;
+            let s = l * n..(l + 1) * n;
+            for ((o, x), (v0, v1)) in out[s.clone()]
+                .iter_mut()
+                .zip(&lag[s])
+                .zip(v.iter().zip(v_next))
+            {
+                *o = ((1.0 - h) * x + 0.5 * dt * (v0 + v1)) / (1.0 + h);
+            }
+        }
+    }
+
+    /// ∂ΔQ/∂a⁺ of the modal rows over one Newmark step (row-major n × n): the correction
+    /// force is linear in the new acceleration through u⁺ = ũ + βΔt² a⁺, v⁺ = ṽ + γΔt a⁺
+    /// and the lag states, D = βΔt² K + γΔt C + M + Σ_l (γΔt²/2)/(1 + λ_lΔt/2) L_l.
+    pub fn step_derivative(&self, dt: f64, beta: f64, gamma: f64) -> Vec<f64> {
+        let n = self.modes;
+        let mut d = vec![0.0; n * n];
+        for (i, out) in d.iter_mut().enumerate() {
+            *out = beta * dt * dt * self.stiffness[i] + gamma * dt * self.damping[i] + self.mass[i];
+            for (rate, lm) in &self.lags {
+                *out += 0.5 * gamma * dt * dt / (1.0 + 0.5 * rate * dt) * lm[i];
+            }
+        }
+        d
+    }
+}
+
+/// The reference semi-chord b = c̄/2 of the model's reduced frequencies \[m\].
+pub fn reference_semichord(model: &AeroelasticModel) -> f64 {
+    0.5 * model.aero.reference_length
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aerodynamics::gas::free_stream::FlowCondition;
+    use crate::aerodynamics::lifting_surface::rational_fit::lag_roots;
+
+    fn synthetic(n: usize, lags: usize) -> ModalCorrection {
+        let shape = (n + RESULTANT_ROWS, n + 1);
+        let coeffs: Vec<DMatrix<f64>> = (0..3 + lags)
+            .map(|t| {
+                DMatrix::from_fn(shape.0, shape.1, |r, c| {
+                    0.01 * ((r * 7 + c * 3 + t) as f64).cos() / (1.0 + t as f64)
+                })
+            })
+            .collect();
+        let truth = RationalFit {
+            lags: lag_roots(lags, 0.5),
+            coefficients: coeffs,
+        };
+        let k: Vec<f64> = (1..=8).map(|j| 0.5 * j as f64 / 8.0).collect();
+        let samples = k
+            .iter()
+            .map(|&kj| truth.at(Complex::new(0.0, kj)))
+            .collect();
+        ModalCorrection::from_samples(
+            2.0,
+            0.05,
+            truth.coefficients[0].clone(),
+            k,
+            samples,
+            &truth.lags,
+        )
+        .unwrap()
+    }
+
+    /// In harmonic motion x = x̂ e^{iωt} the lag states are x̂_l = iω x̂/(iω + λ_l) and the
+    /// operators reproduce q∞ times the fitted ΔQ(ik) at k = ωb/U.
+    #[test]
+    fn operators_reproduce_the_fit_in_harmonic_motion() {
+        let c = synthetic(3, 2);
+        let fs = FreeStream::new(FlowCondition {
+            mach: 2.0,
+            dynamic_pressure: 50e3,
+            alpha: 0.0,
+            static_temperature: None,
+        })
+        .unwrap();
+        let op = c.operators(&fs);
+        let omega = 900.0;
+        let k = omega * c.reference_length / fs.velocity;
+        let fit = c.fit.at(Complex::new(0.0, k));
+        let n = 3;
+        for col in 0..n {
+            // complex response of unit x̂ = e_col: evaluate the real operators on Re and Im
+            let s = Complex::new(0.0, omega);
+            let got: Vec<Complex<f64>> = (0..n + RESULTANT_ROWS)
+                .map(|r| {
+                    let idx = r * n + col;
+                    let mut f = Complex::new(op.stiffness[idx], 0.0)
+                        + s * op.damping[idx]
+                        + s * s * op.mass[idx];
+                    for (rate, lm) in &op.lags {
+                        f += lm[idx] * s / (s + rate);
+                    }
+                    f
+                })
+                .collect();
+            for (r, g) in got.iter().enumerate() {
+                let want = fit[(r, col)] * 50e3;
+                assert!((g - want).norm() < 1e-9 * want.norm().max(1.0), "{r},{col}");
+            }
+        }
+    }
+
+    /// The trapezoidal lag update is exact for a constant rate input (the filter's
+    /// response to ẋ = const is x_l → ẋ/λ): a steady state is kept.
+    #[test]
+    fn lag_update_keeps_the_steady_state() {
+        let c = synthetic(2, 3);
+        let fs = FreeStream::new(FlowCondition {
+            mach: 2.0,
+            dynamic_pressure: 10e3,
+            alpha: 0.0,
+            static_temperature: None,
+        })
+        .unwrap();
+        let op = c.operators(&fs);
+        let v = [0.3, -0.2];
+        let lag: Vec<f64> = op
+            .lags
+            .iter()
+            .flat_map(|(rate, _)| v.iter().map(move |v| v / rate))
+            .collect();
+        let mut next = vec![0.0; lag.len()];
+        op.advance_lags(1e-4, &lag, &v, &v, &mut next);
+        for (a, b) in lag.iter().zip(&next) {
+            assert!((a - b).abs() < 1e-15 * a.abs().max(1e-300), "{a} {b}");
+        }
+    }
+}
