@@ -807,8 +807,8 @@ fn dual_derivatives_equal_central_differences() {
                         );
                         continue;
                     }
-                    let Some(pair) =
-                        (0..steps.len() - 1).find(|&p| (cds[p][i] - cds[p + 1][i]).abs() <= 1e-7 * scale)
+                    let Some(pair) = (0..steps.len() - 1)
+                        .find(|&p| (cds[p][i] - cds[p + 1][i]).abs() <= 1e-7 * scale)
                     else {
                         panic!(
                             "alpha {alpha} x0 {x0:?} output {i} dir {dir}: central differences \

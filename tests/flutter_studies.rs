@@ -216,7 +216,10 @@ fn grows(model: &Arc<AeroelasticModel>, q: f64) -> (bool, GrowthRate) {
     let r = march(model, q, DISTURBANCE, WINDOW.1 + 0.01).expect("simulation");
     let window = match r.left_envelope {
         Some(t) => {
-            assert!(t > WINDOW.0, "left the envelope at t = {t} s, before the window");
+            assert!(
+                t > WINDOW.0,
+                "left the envelope at t = {t} s, before the window"
+            );
             (WINDOW.0, t - 2.0 * r.dt)
         }
         None => WINDOW,

@@ -2,6 +2,7 @@
 //! model, static equilibrium, Newmark time marching with strong coupling, linearisation
 //! and stability.
 
+pub mod actuator;
 pub mod aeroelastic;
 pub mod correction;
 pub mod equilibrium;
