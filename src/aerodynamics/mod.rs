@@ -4,6 +4,8 @@
 //!   relations (isentropic flow, oblique shock, Prandtl–Meyer expansion);
 //! * [`strip`]: 2-D strip theory: shock-expansion marching along one surface of a
 //!   streamwise strip, and local piston theory about the SE state;
+//! * [`lifting_surface`]: the linear supersonic lifting surface (Mach box method), steady and
+//!   harmonic generalised forces, with their strip-theory counterpart on the same boxes;
 //! * [`loads`]: the SE/LPT loads of the deformed, moving fin (nodal forces, resultants);
 //! * [`dual`]: forward-mode dual numbers, so that every load has exact derivatives.
 //!
@@ -11,5 +13,6 @@
 
 pub mod dual;
 pub mod gas;
+pub mod lifting_surface;
 pub mod loads;
 pub mod strip;
