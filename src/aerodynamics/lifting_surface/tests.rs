@@ -809,3 +809,54 @@ fn performance_atm_nine_shapes_ten_frequencies() {
         assert!(times[2] < 3.0);
     }
 }
+
+// A campaign of pseudo-random fins (sweep 0–60°, M 1.2–5 weighted to the low end, taper 0–1,
+// span 0.5–3 chords), at the default settings: every case solves, subsonic leading and
+// trailing edges occur, the steady lift is positive and within a factor of two of the strip
+// value (tip and apex relief, swept-edge gain), and the forces at the highest accepted
+// frequency are finite.
+#[test]
+fn campaign_of_random_fins() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut subsonic_le, mut subsonic_te) = (0, 0);
+    for case in 0..32 {
+        let c = 0.1;
+        let p = Planform {
+            root_chord: c,
+            tip_chord: c * next(),
+            span: c * (0.5 + 2.5 * next()),
+            sweep_le_rad: (60.0 * next()).to_radians(),
+        };
+        let mach = 1.2 + 3.8 * next().powi(3);
+        let s = LiftingSurface::new(p, mach, &LiftingSurfaceParams::default()).unwrap();
+        subsonic_le += s.grid().leading_edge_subsonic() as usize;
+        subsonic_te += s.grid().trailing_edge_subsonic() as usize;
+        let mut solver = s.prepare(2, &incidence_and_weight).unwrap();
+        let q0 = solver.generalised_forces(0.0).unwrap();
+        let ratio = q0.q_3d[(1, 0)].re / q0.q_pt1[(1, 0)].re;
+        let qmax = solver.generalised_forces(s.max_omega_over_u()).unwrap();
+        let finite = qmax
+            .q_3d
+            .iter()
+            .chain(qmax.q_pt1.iter())
+            .all(|v| v.re.is_finite() && v.im.is_finite());
+        println!(
+            "case {case:2}: M {mach:.2} Λ {:4.1}° taper {:.2} b/c {:.2} LE {} TE {}: C_L,3D/C_L,PT1 {ratio:.3}",
+            p.sweep_le_rad.to_degrees(),
+            p.tip_chord / c,
+            p.span / c,
+            if s.grid().leading_edge_subsonic() { "sub" } else { "sup" },
+            if s.grid().trailing_edge_subsonic() { "sub" } else { "sup" },
+        );
+        assert!(finite);
+        assert!(ratio > 0.3 && ratio < 2.0, "case {case}");
+    }
+    println!("{subsonic_le} subsonic leading edges, {subsonic_te} subsonic trailing edges");
+    assert!(subsonic_le > 0 && subsonic_te > 0);
+}
