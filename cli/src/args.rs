@@ -96,10 +96,10 @@ pub struct ModelSettings {
     pub aerodynamics: AerodynamicsArg,
     /// Mach boxes along the root chord of the lifting-surface correction.
     #[arg(long, value_name = "N", default_value_t = aerofin::aerodynamics::lifting_surface::DEFAULT_BOXES as u32,
-          value_parser = clap::value_parser!(u32).range(4..=400))]
+          value_parser = clap::value_parser!(u32).range(8..=400))]
     pub boxes: u32,
     /// Lag terms of the correction's rational function approximation (0-4).
-    #[arg(long, value_name = "N", default_value_t = aerofin::aerodynamics::lifting_surface::DEFAULT_LAGS as u8,
+    #[arg(long, value_name = "N", default_value_t = aerofin::aerodynamics::lifting_surface::rational_fit::DEFAULT_LAGS as u8,
           value_parser = clap::value_parser!(u8).range(0..=4))]
     pub lags: u8,
     /// Steady downwash w0 of the piston-theory expansion.

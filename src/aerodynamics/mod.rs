@@ -4,9 +4,9 @@
 //!   relations (isentropic flow, oblique shock, Prandtl–Meyer expansion);
 //! * [`strip`]: 2-D strip theory: shock-expansion marching along one surface of a
 //!   streamwise strip, and local piston theory about the SE state;
-//! * [`lifting_surface`]: linear supersonic lifting-surface theory of the planform (the
-//!   Mach box method) and the rational function approximation of its forces, for the 3-D
-//!   correction of strip theory;
+//! * [`lifting_surface`]: the linear supersonic lifting surface (Mach box method), steady and
+//!   harmonic generalised forces, with their strip-theory counterpart on the same boxes, and the rational function
+//!   approximation of frequency-domain forces;
 //! * [`loads`]: the SE/LPT loads of the deformed, moving fin (nodal forces, resultants);
 //! * [`dual`]: forward-mode dual numbers, so that every load has exact derivatives.
 //!
@@ -37,7 +37,7 @@ impl Default for Aerodynamics {
     fn default() -> Self {
         Self::LiftingSurface {
             boxes: lifting_surface::DEFAULT_BOXES,
-            lags: lifting_surface::DEFAULT_LAGS,
+            lags: lifting_surface::rational_fit::DEFAULT_LAGS,
         }
     }
 }

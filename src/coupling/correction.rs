@@ -20,7 +20,10 @@
 
 use super::aeroelastic::AeroelasticModel;
 use crate::aerodynamics::gas::free_stream::FreeStream;
-use crate::aerodynamics::lifting_surface::rational_fit::{FitError, RationalFit};
+use crate::aerodynamics::lifting_surface::rational_fit::{lag_roots, FitError, RationalFit};
+use crate::aerodynamics::lifting_surface::{
+    LiftingSurface, LiftingSurfaceError, LiftingSurfaceParams, ModalSolver, Planform,
+};
 use crate::aerodynamics::Aerodynamics;
 use nalgebra::{Complex, DMatrix};
 use std::fmt;
@@ -28,6 +31,8 @@ use std::fmt;
 /// Why the correction could not be built.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CorrectionError {
+    /// The lifting-surface problem was rejected (planform, Mach number, box count).
+    LiftingSurface(LiftingSurfaceError),
     /// The rational function approximation failed.
     Fit(FitError),
 }
@@ -35,8 +40,61 @@ pub enum CorrectionError {
 impl fmt::Display for CorrectionError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            CorrectionError::LiftingSurface(e) => write!(f, "lifting-surface correction: {e}"),
             CorrectionError::Fit(e) => write!(f, "lifting-surface correction: {e}"),
         }
+    }
+}
+
+/// Samples of ΔQ(ik) the rational function is fitted to, over 0 < k ≤ k_max, denser at low
+/// k (k_j = k_max (j/J)^1.5).
+pub const FIT_SAMPLES: usize = 8;
+
+/// Lowest static temperature of the 1976 U.S. Standard Atmosphere below 86 km \[K\]: with
+/// the standard atmosphere the free-stream speed, and so the reduced frequency of a mode, is
+/// bounded by it.
+const COLDEST_STANDARD_TEMPERATURE: f64 = 186.87;
+
+/// The reduced frequency range covered: 1.5 × the highest natural frequency at the lowest
+/// free-stream speed M a(T_min), T_min the static temperature if given, else the coldest of
+/// the standard atmosphere.
+fn highest_reduced_frequency(model: &AeroelasticModel, mach: f64, t_min: Option<f64>) -> f64 {
+    use crate::aerodynamics::gas::free_stream::{GAMMA, GAS_CONSTANT};
+    let t = t_min.unwrap_or(COLDEST_STANDARD_TEMPERATURE);
+    let u_min = mach * (GAMMA * GAS_CONSTANT * t).sqrt();
+    let w_max = model.omega().iter().copied().fold(0.0, f64::max);
+    1.5 * w_max * reference_semichord(model) / u_min
+}
+
+/// The exact (not fitted) correction at any reduced frequency, for the p-k method: a
+/// lifting-surface solver with the model's shapes sampled.
+#[derive(Clone, Debug)]
+pub struct HarmonicCorrection {
+    solver: ModalSolver,
+    modes: usize,
+    reference_length: f64,
+    q_3d: DMatrix<Complex<f64>>,
+    q_pt1: DMatrix<Complex<f64>>,
+}
+
+impl HarmonicCorrection {
+    /// ΔQ(ik) per unit q∞, (n + 2) × (n + 1) (module docs).
+    pub fn at(&mut self, k: f64) -> Result<DMatrix<Complex<f64>>, CorrectionError> {
+        self.solver
+            .generalised_forces_into(k / self.reference_length, &mut self.q_3d, &mut self.q_pt1)
+            .map_err(CorrectionError::LiftingSurface)?;
+        let n = self.modes;
+        Ok(DMatrix::from_fn(n + RESULTANT_ROWS, n + 1, |r, c| {
+            // columns: the modes, then the incidence (shape n + 1; shape n is the plunge
+            // weight Φ = 1)
+            let col = if c < n { c } else { n + 1 };
+            self.q_3d[(r, col)] - self.q_pt1[(r, col)]
+        }))
+    }
+
+    /// Highest reduced frequency the boxes resolve.
+    pub fn max_reduced_frequency(&self) -> f64 {
+        self.solver.max_omega_over_u() * self.reference_length
     }
 }
 
@@ -46,7 +104,7 @@ impl std::error::Error for CorrectionError {}
 pub const RESULTANT_ROWS: usize = 2;
 
 /// The modal correction at one Mach number.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct ModalCorrection {
     /// Mach number it was computed at.
     pub mach: f64,
@@ -62,6 +120,8 @@ pub struct ModalCorrection {
     pub fit: RationalFit,
     /// Largest relative error of the fit over the samples ([`RationalFit::relative_error`]).
     pub fit_error: f64,
+    /// The exact correction at any k (None when built from samples alone).
+    harmonic: Option<HarmonicCorrection>,
 }
 
 impl ModalCorrection {
@@ -72,11 +132,72 @@ impl ModalCorrection {
         mach: f64,
         static_temperature: Option<f64>,
     ) -> Result<Option<Self>, CorrectionError> {
-        let _ = (mach, static_temperature);
-        match model.aero.settings.aerodynamics {
-            Aerodynamics::Strip => Ok(None),
-            Aerodynamics::LiftingSurface { .. } => Ok(None),
-        }
+        let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
+            return Ok(None);
+        };
+        let params = LiftingSurfaceParams {
+            chordwise_boxes: boxes,
+            ..LiftingSurfaceParams::default()
+        };
+        let planform = Planform::from_fin(&model.fin.definition().planform);
+        let surface = LiftingSurface::new(planform, mach, &params)
+            .map_err(CorrectionError::LiftingSurface)?;
+        let n = model.mode_count();
+        let mesh = &model.structure.mesh;
+        // shapes: the modes (their w interpolated on the grid), the plunge weight Φ = 1
+        // (normal force) and h = −x (the incidence, and the pitching-moment weight)
+        let shape = |j: usize, x: f64, y: f64| -> (f64, f64) {
+            if j < n {
+                let s = mesh.stencil(x, y);
+                (0..4).fold((0.0, 0.0), |(h, hx), a| {
+                    let w = model.mode_w(s.nodes[a], j);
+                    (h + s.value[a] * w, hx + s.d_dx[a] * w)
+                })
+            } else if j == n {
+                (1.0, 0.0)
+            } else {
+                (-x, -1.0)
+            }
+        };
+        let solver = surface
+            .prepare(n + RESULTANT_ROWS, &shape)
+            .map_err(CorrectionError::LiftingSurface)?;
+        let reference_length = reference_semichord(model);
+        let zero = DMatrix::zeros(n + RESULTANT_ROWS, n + RESULTANT_ROWS);
+        let mut harmonic = HarmonicCorrection {
+            solver,
+            modes: n,
+            reference_length,
+            q_3d: zero.clone(),
+            q_pt1: zero,
+        };
+        let k_max = highest_reduced_frequency(model, mach, static_temperature)
+            .min(harmonic.max_reduced_frequency());
+        let steady = harmonic.at(0.0)?.map(|c| c.re);
+        let frequencies: Vec<f64> = (1..=FIT_SAMPLES)
+            .map(|j| k_max * (j as f64 / FIT_SAMPLES as f64).powf(1.5))
+            .collect();
+        let samples = frequencies
+            .iter()
+            .map(|&k| harmonic.at(k))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut c = Self::from_samples(
+            mach,
+            reference_length,
+            steady,
+            frequencies,
+            samples,
+            &lag_roots(lags, k_max),
+        )
+        .map_err(CorrectionError::Fit)?;
+        c.harmonic = Some(harmonic);
+        Ok(Some(c))
+    }
+
+    /// The exact correction at any reduced frequency (a copy of the solver, for the p-k
+    /// method); None for a correction built from samples alone.
+    pub fn harmonic(&self) -> Option<HarmonicCorrection> {
+        self.harmonic.clone()
     }
 
     /// The correction from its steady value ΔQ(0) and samples ΔQ(ik_j), fitted with the lag
@@ -100,6 +221,7 @@ impl ModalCorrection {
             samples,
             fit,
             fit_error,
+            harmonic: None,
         })
     }
 
@@ -332,6 +454,51 @@ mod tests {
         op.advance_lags(1e-4, &lag, &v, &v, &mut next);
         for (a, b) in lag.iter().zip(&next) {
             assert!((a - b).abs() < 1e-15 * a.abs().max(1e-300), "{a} {b}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod atm_tests {
+    use super::*;
+    use crate::aerodynamics::loads::AeroSettings;
+    use crate::geometry::Fin;
+
+    fn atm(lags: usize) -> AeroelasticModel {
+        let settings = AeroSettings {
+            aerodynamics: Aerodynamics::LiftingSurface {
+                boxes: crate::aerodynamics::lifting_surface::DEFAULT_BOXES,
+                lags,
+            },
+            ..AeroSettings::default()
+        };
+        AeroelasticModel::new(&Fin::default(), settings).unwrap()
+    }
+
+    /// The ATM wing at M 2.51: the steady correction of the lift-curve slope (the 3-D loss:
+    /// tip cone, sweep), the fit error against the lag count, and the build time.
+    #[test]
+    fn atm_correction_and_fit_error() {
+        for lags in 0..=4 {
+            let model = atm(lags);
+            let t = std::time::Instant::now();
+            let c = ModalCorrection::for_model(&model, 2.51, None)
+                .unwrap()
+                .unwrap();
+            let elapsed = t.elapsed();
+            let n = model.mode_count();
+            let s = model.aero.reference_area;
+            let a0 = &c.fit.coefficients[0];
+            let beta = (2.51f64 * 2.51 - 1.0).sqrt();
+            eprintln!(
+                "lags {lags}: fit error {:.3e}, dCLa = {:+.5} (strip 4/beta = {:.5}), \
+                 k_max {:.4}, built in {elapsed:?}",
+                c.fit_error,
+                a0[(n, n)] / s,
+                4.0 / beta,
+                c.frequencies.last().unwrap()
+            );
+            assert!(c.fit_error.is_finite());
         }
     }
 }

@@ -277,12 +277,13 @@ fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationErr
     if let crate::aerodynamics::Aerodynamics::LiftingSurface { boxes, lags } =
         settings.aero.aerodynamics
     {
-        use crate::aerodynamics::lifting_surface::{MAX_BOXES, MIN_BOXES};
-        if !(MIN_BOXES..=MAX_BOXES).contains(&boxes) {
+        use crate::aerodynamics::lifting_surface::{MAX_CHORDWISE_BOXES, MIN_CHORDWISE_BOXES};
+        // the default extrapolation needs a coarse grid of half the boxes
+        if !(2 * MIN_CHORDWISE_BOXES..=MAX_CHORDWISE_BOXES).contains(&boxes) {
             return bad(
                 "solver.lifting_surface_boxes",
                 boxes as f64,
-                "[4, 400] boxes along the root chord",
+                "[8, 400] boxes along the root chord",
             );
         }
         if lags > crate::aerodynamics::lifting_surface::rational_fit::MAX_LAGS {

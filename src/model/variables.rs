@@ -589,15 +589,15 @@ pub static VARIABLES: &[Variable] = &[
     .parameter(Start::Integer(
         crate::aerodynamics::lifting_surface::DEFAULT_BOXES as i32,
     ))
-    .min(crate::aerodynamics::lifting_surface::MIN_BOXES as f64)
-    .max(crate::aerodynamics::lifting_surface::MAX_BOXES as f64),
+    .min((2 * crate::aerodynamics::lifting_surface::MIN_CHORDWISE_BOXES) as f64)
+    .max(crate::aerodynamics::lifting_surface::MAX_CHORDWISE_BOXES as f64),
     Variable::integer(
         "solver.lag_terms",
         vr::LAG_TERMS,
         "Lag terms of the rational function approximation of the lifting-surface correction",
     )
     .parameter(Start::Integer(
-        crate::aerodynamics::lifting_surface::DEFAULT_LAGS as i32,
+        crate::aerodynamics::lifting_surface::rational_fit::DEFAULT_LAGS as i32,
     ))
     .min(0.0)
     .max(4.0),
