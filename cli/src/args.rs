@@ -144,9 +144,6 @@ pub struct SweepRange {
     pub steps: u32,
 }
 
-/// Sea-level pressure of the 1976 U.S. Standard Atmosphere [Pa].
-const SEA_LEVEL_PRESSURE: f64 = 101_325.0;
-
 impl SweepRange {
     /// The upper end of the sweep at Mach `mach` (the FMU's default when not given).
     pub fn q_max(&self, mach: f64, temperature: Option<f64>) -> f64 {
@@ -155,12 +152,8 @@ impl SweepRange {
             if temperature.is_some() {
                 FLUTTER_Q_MAX
             } else {
-                FLUTTER_Q_MAX.min(
-                    0.5 * aerofin::aerodynamics::gas::free_stream::GAMMA
-                        * mach
-                        * mach
-                        * SEA_LEVEL_PRESSURE,
-                )
+                FLUTTER_Q_MAX
+                    .min(aerofin::aerodynamics::gas::free_stream::highest_dynamic_pressure(mach))
             }
         })
     }

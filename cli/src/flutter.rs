@@ -5,7 +5,9 @@ use crate::args::{check_mach, check_temperature, Common, ModelSettings, SweepRan
 use crate::output::{number, print, print_json, progress, Csv};
 use crate::plot::{self, color, Cell, Field, Figure, Layer, Panel};
 use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterParams, FlutterResult};
+use aerofin::coupling::stability::{
+    FlutterAnalysis, FlutterLocation, FlutterParams, FlutterResult,
+};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -58,6 +60,12 @@ struct FlutterReport {
     q_max: f64,
     /// Flutter dynamic pressure [Pa], null when stable over the range.
     q_flutter: Option<f64>,
+    /// "crossing" (Re lambda crosses zero at q_flutter inside the range) or
+    /// "at_or_below_lowest_q" (unstable already at q_lowest = q_flutter: flutter at or below
+    /// it); null when stable over the range.
+    flutter_location: Option<&'static str>,
+    /// The lowest q the search evaluates above still air [Pa].
+    q_lowest: f64,
     flutter_frequency_hz: Option<f64>,
     /// The mode that goes unstable and its coalescence partner (1-based).
     coupling_modes: Option<[usize; 2]>,
@@ -79,6 +87,14 @@ fn params(
         structural_damping: model.structural_damping,
         static_temperature: temperature,
         ..FlutterParams::default()
+    }
+}
+
+/// The JSON/CSV name of a flutter location.
+fn location_key(l: FlutterLocation) -> &'static str {
+    match l {
+        FlutterLocation::Crossing => "crossing",
+        FlutterLocation::AtOrBelowLowest => "at_or_below_lowest_q",
     }
 }
 
@@ -106,6 +122,8 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         q_min: p.q_min,
         q_max: p.q_max,
         q_flutter: r.q_flutter,
+        flutter_location: r.location.map(location_key),
+        q_lowest: r.q_lowest,
         flutter_frequency_hz: r.frequency_hz,
         coupling_modes: r.coupling_modes.map(|(a, b)| [a + 1, b + 1]),
         zw_zero_q: r.q_zw_zero,
@@ -135,10 +153,23 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         "flutter analysis at M = {}, alpha = {} deg, q in [{:.1}, {:.1}] Pa ({} sweep points)\n",
         args.mach, args.alpha, p.q_min, p.q_max, p.steps
     );
-    match (r.q_flutter, r.frequency_hz, r.coupling_modes) {
-        (Some(q), Some(f), Some((a, b))) => {
+    match (r.q_flutter, r.frequency_hz, r.coupling_modes, r.location) {
+        (Some(q), Some(f), Some((a, b)), Some(FlutterLocation::Crossing)) => {
             s += &format!(
                 "  flutter q = {q:.1} Pa at {f:.2} Hz: mode {} goes unstable, coalescing with mode {}\n",
+                a + 1,
+                b + 1
+            );
+        }
+        (Some(q), Some(f), Some((a, b)), Some(FlutterLocation::AtOrBelowLowest)) => {
+            s += &format!(
+                "  flutter at or below q = {q:.4} Pa, the lowest q the search resolves ({}): mode {} \
+                 (at {f:.2} Hz, nearest mode {}) is unstable there already\n",
+                if q > p.q_min {
+                    "P = 2q/(gamma M^2) at the standard atmosphere's lowest pressure, 0.3734 Pa"
+                } else {
+                    "--q-min"
+                },
                 a + 1,
                 b + 1
             );
@@ -273,9 +304,12 @@ fn plot_flutter(
             "aerofin flutter: M = {}, alpha = {} deg{}",
             args.mach,
             args.alpha,
-            r.q_flutter
-                .map(|q| format!(", q_F = {:.1} kPa", q / 1e3))
-                .unwrap_or_else(|| ", no flutter in range".into())
+            match (r.q_flutter, r.location) {
+                (Some(q), Some(FlutterLocation::AtOrBelowLowest)) =>
+                    format!(", q_F <= {:.4} kPa (lowest q resolved)", q / 1e3),
+                (Some(q), _) => format!(", q_F = {:.1} kPa", q / 1e3),
+                (None, _) => ", no flutter in range".into(),
+            }
         ),
         (2, 2),
         &panels,
@@ -377,6 +411,8 @@ struct EnvelopePoint {
     mach: f64,
     alpha_deg: f64,
     q_flutter: Option<f64>,
+    /// As in `aerofin flutter --json`: "crossing", "at_or_below_lowest_q" or null.
+    flutter_location: Option<&'static str>,
     flutter_frequency_hz: Option<f64>,
     coupling_modes: Option<[usize; 2]>,
     zw_zero_q: Option<f64>,
@@ -428,6 +464,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                         mach,
                         alpha_deg: alpha,
                         q_flutter: r.q_flutter,
+                        flutter_location: r.location.map(location_key),
                         flutter_frequency_hz: r.frequency_hz,
                         coupling_modes: r.coupling_modes.map(|(a, b)| [a + 1, b + 1]),
                         zw_zero_q: r.q_zw_zero,
@@ -439,6 +476,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                             mach,
                             alpha_deg: alpha,
                             q_flutter: None,
+                            flutter_location: None,
                             flutter_frequency_hz: None,
                             coupling_modes: None,
                             zw_zero_q: None,
@@ -469,6 +507,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
             "mode_unstable",
             "mode_partner",
             "zw_zero_q",
+            "flutter_location",
             "error",
         ]
         .map(String::from);
@@ -488,6 +527,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                 modes[0].clone(),
                 modes[1].clone(),
                 opt(p.zw_zero_q),
+                p.flutter_location.unwrap_or_default().to_string(),
                 p.error
                     .as_deref()
                     .map(|e| format!("\"{}\"", e.replace('"', "'")))
@@ -518,7 +558,11 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
             "  {:>7.3}  {:>11.3}  {:>14}  {:>14}  {}\n",
             p.mach,
             p.alpha_deg,
-            p.q_flutter.map_or("none".into(), |q| format!("{q:.1}")),
+            match (p.q_flutter, p.flutter_location) {
+                (Some(q), Some("at_or_below_lowest_q")) => format!("<= {q:.1}"),
+                (Some(q), _) => format!("{q:.1}"),
+                (None, _) => "none".into(),
+            },
             p.flutter_frequency_hz
                 .map_or("-".into(), |f| format!("{f:.2}")),
             match (&p.error, p.coupling_modes) {

@@ -15,6 +15,7 @@
 //! error carrying the residual history, never a silently wrong shape.
 
 use super::aeroelastic::{AeroelasticModel, D8};
+use super::eigen::{eigen, EigenError};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -158,24 +159,47 @@ fn q_scale(q: &[f64], omega2: &[f64]) -> f64 {
 }
 
 /// Spectral radius of the fixed-point operator Ω⁻² ∂Q/∂x of the iteration x ← Ω⁻² Q(x)
-/// at `x` (above one: the plain fixed point diverges there).
+/// at `x` (above one: the plain fixed point diverges there). A diagnostic: an
+/// out-of-envelope load or an operator whose eigenvalues fail (non-finite) is the error.
 pub fn fixed_point_spectral_radius(
     model: &AeroelasticModel,
     fs: &FreeStream,
     x: &[f64],
-) -> Result<f64, OutOfEnvelope> {
+) -> Result<f64, SpectralRadiusError> {
     let n = model.mode_count();
     let mut ws = model.workspace::<D8>();
     let mut k_aero = vec![0.0; n * n];
     let mut c = vec![0.0; n * n];
-    model.jacobians(fs, x, &vec![0.0; n], &mut ws, false, &mut k_aero, &mut c)?;
+    model
+        .jacobians(fs, x, &vec![0.0; n], &mut ws, false, &mut k_aero, &mut c)
+        .map_err(SpectralRadiusError::Aerodynamics)?;
     let w = model.omega();
     let g = DMatrix::from_fn(n, n, |r, c| k_aero[r * n + c] / (w[r] * w[r]));
-    Ok(g.complex_eigenvalues()
+    Ok(eigen(&g)
+        .map_err(SpectralRadiusError::Eigen)?
+        .values
         .iter()
         .map(|l| l.norm())
         .fold(0.0, f64::max))
 }
+
+/// Why [`fixed_point_spectral_radius`] has no answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpectralRadiusError {
+    Aerodynamics(OutOfEnvelope),
+    Eigen(EigenError),
+}
+
+impl fmt::Display for SpectralRadiusError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SpectralRadiusError::Aerodynamics(e) => write!(f, "fixed-point operator: {e}"),
+            SpectralRadiusError::Eigen(e) => write!(f, "fixed-point operator: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SpectralRadiusError {}
 
 /// A static equilibrium of the full-order model (all free DOF).
 #[derive(Clone, Debug, PartialEq)]

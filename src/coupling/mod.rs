@@ -3,6 +3,7 @@
 //! and stability.
 
 pub mod aeroelastic;
+pub mod eigen;
 pub mod equilibrium;
 pub mod lti;
 pub mod newmark;

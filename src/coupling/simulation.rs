@@ -16,8 +16,12 @@ use super::lti::LtiStepper;
 use super::newmark::{
     default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State, StepError,
 };
-use super::stability::{linearise, FlutterAnalysis, FlutterParams, StabilityError};
-use crate::aerodynamics::gas::free_stream::{FlowCondition, FlowError, FreeStream};
+use super::stability::{
+    linearise, FlutterAnalysis, FlutterLocation, FlutterParams, StabilityError,
+};
+use crate::aerodynamics::gas::free_stream::{
+    highest_dynamic_pressure, lowest_dynamic_pressure, FlowCondition, FlowError, FreeStream,
+};
 use crate::aerodynamics::loads::{AeroSettings, Coefficients, Resultants};
 use crate::geometry::Fin;
 use crate::structure::modes::ModesError;
@@ -28,8 +32,6 @@ use std::sync::Arc;
 pub const FLUTTER_MACH_TOLERANCE: f64 = 0.01;
 /// Incidence change that triggers a new flutter analysis \[rad\] (0.5°).
 pub const FLUTTER_ALPHA_TOLERANCE_RAD: f64 = 8.726_646_259_971_648e-3;
-/// Sea-level pressure of the 1976 U.S. Standard Atmosphere \[Pa\].
-const SEA_LEVEL_PRESSURE: f64 = 101_325.0;
 /// Dynamic-pressure range of the flutter search \[Pa\].
 pub const FLUTTER_Q_MAX: f64 = 500e3;
 
@@ -97,8 +99,13 @@ pub struct Inputs {
 pub struct FlutterOutputs {
     /// 1 − q/q_F (1 when no flutter below [`FLUTTER_Q_MAX`]).
     pub margin: f64,
-    /// q_F \[Pa\] (0 when none found).
+    /// q_F \[Pa\] (0 when none found). When a mode is unstable already at the lowest q the
+    /// search resolves (`location` [`FlutterLocation::AtOrBelowLowest`]), that q,
+    /// [`lowest_dynamic_pressure`] (P∞ = 0.3734 Pa, 86 km): the flutter point is at or
+    /// below it, and `margin` = 1 − q/q_F is an upper bound of the margin.
     pub q_flutter: f64,
+    /// How q_F was found (None when none was).
+    pub location: Option<FlutterLocation>,
     pub frequency_hz: f64,
     /// Normalised ZW margin of the coupling pair at the current q.
     pub zw_margin: f64,
@@ -227,6 +234,23 @@ fn close_inputs(a: Inputs, b: Inputs) -> bool {
 struct FlutterSummary {
     q_flutter: Option<f64>,
     frequency_hz: f64,
+}
+
+impl FlutterSummary {
+    /// How q_F was found at Mach `mach`: the search of [`Simulation::flutter_outputs`]
+    /// starts at q = 0, so its lowest resolved q is [`lowest_dynamic_pressure`], and a q_F
+    /// equal to it is exactly the at-or-below result (a crossing's q_F is the unstable end of
+    /// a bracket whose stable end is at least that q). Derived, so that a restored state
+    /// needs no extra field.
+    fn location(&self, mach: f64) -> Option<FlutterLocation> {
+        self.q_flutter.map(|q| {
+            if q == lowest_dynamic_pressure(mach) {
+                FlutterLocation::AtOrBelowLowest
+            } else {
+                FlutterLocation::Crossing
+            }
+        })
+    }
 }
 
 fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationError> {
@@ -647,12 +671,7 @@ impl Simulation {
                 q_max: if self.settings.static_temperature.is_some() {
                     FLUTTER_Q_MAX
                 } else {
-                    FLUTTER_Q_MAX.min(
-                        0.5 * crate::aerodynamics::gas::free_stream::GAMMA
-                            * key.0
-                            * key.0
-                            * SEA_LEVEL_PRESSURE,
-                    )
+                    FLUTTER_Q_MAX.min(highest_dynamic_pressure(key.0))
                 },
                 steps: 26,
                 structural_damping: self.settings.structural_damping,
@@ -706,9 +725,11 @@ impl Simulation {
                 (zw, damping)
             }
         };
+        let mach = self.flutter.map_or(key.0, |((m, _), _)| m);
         Ok(FlutterOutputs {
             margin: summary.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
             q_flutter: summary.q_flutter.unwrap_or(0.0),
+            location: summary.location(mach),
             frequency_hz: summary.frequency_hz,
             zw_margin,
             min_damping_ratio,

@@ -4,13 +4,20 @@
 //!
 //! About an equilibrium x_e, with K_a = ∂Q/∂x and C_a = ∂Q/∂ẋ exact (dual numbers):
 //! ẍ + (C_s − C_a) ẋ + (Ω² − K_a) x = 0, C_s = diag(2 ζ_s ω). The state matrix
-//! A = [[0, I], [−(Ω² − K_a), −(C_s − C_a)]] has eigenvalues λ = −ζ ω_n ± i ω_d.
+//! A = [[0, I], [−(Ω² − K_a), −(C_s − C_a)]] has eigenvalues λ = −ζ ω_n ± i ω_d, computed by
+//! [`super::eigen`] (balancing, Francis QR with exceptional shifts, residual check).
+//!
+//! physics.md is the project's physics specification, kept outside this repository (see
+//! the README, "Method").
 
 use super::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
+use super::eigen::{eigen, Eigen, EigenError};
 use super::equilibrium::{
     modal_equilibrium, EquilibriumError, EquilibriumParams, ModalEquilibrium,
 };
-use crate::aerodynamics::gas::free_stream::{FlowCondition, FlowError, FreeStream};
+use crate::aerodynamics::gas::free_stream::{
+    lowest_dynamic_pressure, FlowCondition, FlowError, FreeStream,
+};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use nalgebra::{Complex, DMatrix};
 use std::fmt;
@@ -63,10 +70,14 @@ pub enum StabilityError {
         q: f64,
         error: EquilibriumError,
     },
-    /// The QR iteration of the state matrix did not converge within its cap.
-    Eigenvalues {
-        size: usize,
-        max_iterations: usize,
+    /// The eigenvalues of the state matrix could not be computed (non-finite entries) or
+    /// failed their residual check.
+    Eigen(EigenError),
+    /// A setting of the search outside its range: its name, value and the allowed range.
+    Setting {
+        name: &'static str,
+        value: f64,
+        range: String,
     },
 }
 
@@ -77,13 +88,10 @@ impl fmt::Display for StabilityError {
             StabilityError::Equilibrium { q, error } => {
                 write!(f, "stability analysis at q = {q:.1} Pa: {error}")
             }
-            StabilityError::Eigenvalues {
-                size,
-                max_iterations,
-            } => write!(
-                f,
-                "stability analysis: the eigenvalues of the {size} x {size} state matrix did not converge in {max_iterations} QR iterations"
-            ),
+            StabilityError::Eigen(e) => write!(f, "stability analysis: state matrix: {e}"),
+            StabilityError::Setting { name, value, range } => {
+                write!(f, "flutter search: {name} = {value} is outside {range}")
+            }
         }
     }
 }
@@ -174,40 +182,40 @@ impl Linearisation {
         })
     }
 
+    /// Eigenvalues and eigenvectors of the state matrix, every pair checked by its residual
+    /// ([`super::eigen::eigen`]).
+    pub fn eigen(&self) -> Result<Eigen, StabilityError> {
+        eigen(&self.state_matrix()).map_err(StabilityError::Eigen)
+    }
+
     /// The n aeroelastic modes (eigenvalues with ω_d ≥ 0; real pairs count as two
-    /// zero-frequency modes), sorted by frequency. The eigenvalues come from nalgebra's
-    /// real Schur form (Francis double-shift QR) capped at [`EIGEN_ITERATIONS_PER_ROW`]
-    /// iterations per row of the state matrix, so a matrix the QR iteration cannot reduce
-    /// is an error rather than a hang.
+    /// zero-frequency modes), sorted by frequency, from [`Linearisation::eigen`].
     pub fn modes(&self) -> Result<Vec<AeroelasticMode>, StabilityError> {
-        let size = 2 * self.n;
-        let max_iterations = EIGEN_ITERATIONS_PER_ROW * size;
-        let eig =
-            nalgebra::linalg::Schur::try_new(self.state_matrix(), f64::EPSILON, max_iterations)
-                .ok_or(StabilityError::Eigenvalues {
-                    size,
-                    max_iterations,
-                })?
-                .complex_eigenvalues();
-        let mut upper: Vec<Complex<f64>> = eig.iter().copied().filter(|l| l.im > 0.0).collect();
-        let mut real: Vec<Complex<f64>> = eig.iter().copied().filter(|l| l.im == 0.0).collect();
-        real.sort_by(|a, b| b.re.total_cmp(&a.re));
-        // Each real pair stands for one overdamped mode: keep the less stable member.
-        upper.extend(real.iter().step_by(2).copied());
-        upper.truncate(self.n);
-        let mut modes: Vec<AeroelasticMode> = upper
-            .into_iter()
-            .map(AeroelasticMode::from_eigenvalue)
-            .collect();
-        modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
-        Ok(modes)
+        Ok(modes_of(&self.eigen()?.values, self.n))
     }
 }
 
-/// Cap of the QR iteration of [`Linearisation::modes`] per row of the state matrix (the
-/// Francis iteration typically needs two to four per eigenvalue; Golub & Van Loan,
-/// *Matrix Computations*, 4th ed., §7.5.6).
-pub const EIGEN_ITERATIONS_PER_ROW: usize = 100;
+/// The `n` aeroelastic modes of the eigenvalues of a state matrix: the members of the
+/// complex pairs with ω_d > 0, then each pair of real eigenvalues (sorted by decreasing
+/// real part) as one overdamped mode represented by its less stable member; sorted by
+/// frequency.
+fn modes_of(eigenvalues: &[Complex<f64>], n: usize) -> Vec<AeroelasticMode> {
+    let mut upper: Vec<Complex<f64>> = eigenvalues.iter().copied().filter(|l| l.im > 0.0).collect();
+    let mut real: Vec<Complex<f64>> = eigenvalues
+        .iter()
+        .copied()
+        .filter(|l| l.im == 0.0)
+        .collect();
+    real.sort_by(|a, b| b.re.total_cmp(&a.re));
+    upper.extend(real.iter().step_by(2).copied());
+    upper.truncate(n);
+    let mut modes: Vec<AeroelasticMode> = upper
+        .into_iter()
+        .map(AeroelasticMode::from_eigenvalue)
+        .collect();
+    modes.sort_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz));
+    modes
+}
 
 /// The normalised Zimmerman–Weissenburger flutter margin of two modes λ = σ ± i ω
 /// (the dissertation eq. 2.53), divided by ((ω1² + ω2²)/2)²: positive stable, zero at
@@ -262,19 +270,41 @@ pub struct SweepPoint {
     pub zw_margin: f64,
 }
 
+/// Where the flutter point lies in the searched range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlutterLocation {
+    /// Re λ of the unstable mode crosses zero inside the range: `q_flutter` is the unstable
+    /// end of a bracket of relative width `q_tolerance`.
+    Crossing,
+    /// The mode is unstable already at the lowest dynamic pressure the search resolves
+    /// ([`FlutterResult::q_lowest`]): the flutter point is at or below that q, and
+    /// `q_flutter` is that q.
+    AtOrBelowLowest,
+}
+
 /// Result of a flutter analysis at one (M, α).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlutterResult {
     pub mach: f64,
     pub alpha: f64,
-    /// Flutter dynamic pressure \[Pa\] (None: stable over the range).
+    /// Flutter dynamic pressure \[Pa\] (None: stable over the range); an upper bound when
+    /// `location` is [`FlutterLocation::AtOrBelowLowest`].
     pub q_flutter: Option<f64>,
+    /// How `q_flutter` was found (None: stable over the range).
+    pub location: Option<FlutterLocation>,
     /// Flutter frequency \[Hz\].
     pub frequency_hz: Option<f64>,
     /// The (tracked, 0-based) mode that goes unstable and its coalescence partner.
     pub coupling_modes: Option<(usize, usize)>,
-    /// Where the ZW margin of the coupling pair crosses zero \[Pa\].
+    /// Where the ZW margin of the coupling pair crosses zero \[Pa\] (the lowest resolved q
+    /// when the margin is negative there already).
     pub q_zw_zero: Option<f64>,
+    /// The lowest dynamic pressure the search evaluates above still air \[Pa\]
+    /// ([`FlutterAnalysis::q_lowest`]).
+    pub q_lowest: f64,
+    /// The largest relative residual ‖A v − λ v‖ / (‖A‖ ‖v‖) of the eigenpairs of every
+    /// state matrix the search solved (each one passed [`super::eigen::RESIDUAL_THRESHOLD`]).
+    pub max_eigen_residual: f64,
     pub sweep: Vec<SweepPoint>,
 }
 
@@ -294,6 +324,17 @@ impl<'a> FlutterAnalysis<'a> {
             alpha,
             params,
         }
+    }
+
+    /// The lowest dynamic pressure the search evaluates above still air \[Pa\]: `q_min`, but
+    /// at least [`lowest_dynamic_pressure`] at this Mach number, where P∞ = 2q/(γM²) reaches
+    /// the 1976 U.S. Standard Atmosphere's lowest pressure (0.3734 Pa, 86 km). Below it the
+    /// standard atmosphere gives no temperature; with a given static temperature the same
+    /// bound applies, which keeps the aerodynamic damping (∝ q) of every mode far above the
+    /// round-off of the eigenvalues (at 86 km it is ~10⁻⁵ of its value at 100 kPa). Still
+    /// air (q = 0) is evaluated when `q_min` = 0: it is the reference of the mode tracking.
+    pub fn q_lowest(&self) -> f64 {
+        self.params.q_min.max(lowest_dynamic_pressure(self.mach))
     }
 
     fn free_stream(&self, q: f64) -> Result<FreeStream, StabilityError> {
@@ -334,13 +375,53 @@ impl<'a> FlutterAnalysis<'a> {
         }
     }
 
+    /// Checks the settings: 0 ≤ q_min < q_max, q_max ≥ [`FlutterAnalysis::q_lowest`], at
+    /// least two sweep points, 0 < q_tolerance < 1, 0 ≤ ζ_s < 1 (a typed
+    /// [`StabilityError::Setting`] naming the first one outside).
+    fn check_settings(&self) -> Result<(), StabilityError> {
+        let p = &self.params;
+        let q_lowest = self.q_lowest();
+        let bad =
+            |name, value: f64, range: String| Err(StabilityError::Setting { name, value, range });
+        if !(p.q_min.is_finite() && p.q_min >= 0.0) {
+            return bad("q_min", p.q_min, "[0, inf) Pa".into());
+        }
+        if !(p.q_max.is_finite() && p.q_max > p.q_min && p.q_max >= q_lowest) {
+            return bad(
+                "q_max",
+                p.q_max,
+                format!(
+                    "(q_min, inf) = ({}, inf) Pa with q_max >= {q_lowest} Pa, the lowest q the \
+                     search resolves at Mach {} (P = 2q/(gamma M^2) at the standard \
+                     atmosphere's lowest pressure, 0.3734 Pa)",
+                    p.q_min, self.mach
+                ),
+            );
+        }
+        if p.steps < 2 {
+            return bad("steps", p.steps as f64, "[2, inf) sweep points".into());
+        }
+        if !(p.q_tolerance > 0.0 && p.q_tolerance < 1.0) {
+            return bad("q_tolerance", p.q_tolerance, "(0, 1)".into());
+        }
+        if !(p.structural_damping >= 0.0 && p.structural_damping < 1.0) {
+            return bad("structural_damping", p.structural_damping, "[0, 1)".into());
+        }
+        Ok(())
+    }
+
     /// Runs the sweep, the bracketing and the refinement.
     ///
-    /// * Sweep: `steps` points on [q_min, q_max]; each equilibrium is started from the
-    ///   previous one. (A linear extrapolation of the two previous ones saves no Newton
-    ///   iteration at the default 10 kPa spacing: the update-size test still needs three.)
+    /// * Sweep: `steps` points on [q_min, q_max], each raised to at least
+    ///   [`FlutterAnalysis::q_lowest`] except still air (q = 0); each equilibrium is started
+    ///   from the previous one. (A linear extrapolation of the two previous ones saves no
+    ///   Newton iteration at the default 10 kPa spacing: the update-size test still needs
+    ///   three.)
     /// * Bracket: the first sweep interval at whose upper end a tracked mode has
-    ///   ζ < −[`UNSTABLE_DAMPING`].
+    ///   ζ < −[`UNSTABLE_DAMPING`]. If its lower end is still air, it is replaced by q_lowest;
+    ///   if the mode is unstable (Re λ > 0) already there, or at the first sweep point, the
+    ///   result is [`FlutterLocation::AtOrBelowLowest`] at q_lowest: nothing below q_lowest
+    ///   is ever evaluated.
     /// * Refinement of Re λ_k = 0 by Brent's method (Brent, *Algorithms for Minimization
     ///   without Derivatives*, 1973, ch. 4) to a bracket of relative width `q_tolerance`;
     ///   q_F is its unstable end. Each equilibrium starts from the interpolation of the two
@@ -352,31 +433,41 @@ impl<'a> FlutterAnalysis<'a> {
     ///   the sweep lies in the bracket's interval and it has opposite signs at the two ends
     ///   of the final Re λ_k bracket, that bracket (width ≤ `q_tolerance`) is its zero's
     ///   bracket and q_ZW is its end with ZW ≤ 0. Otherwise Brent on the margin over its
-    ///   first sign-change interval.
+    ///   first sign-change interval (its lower end raised to q_lowest as above).
     pub fn run(&self) -> Result<FlutterResult, StabilityError> {
+        self.check_settings()?;
         let p = &self.params;
         let n = self.model.mode_count();
+        let q_low = self.q_lowest();
+        let max_residual = std::cell::Cell::new(0.0f64);
+        // The tracked modes of a linearisation, its eigen-residuals recorded.
+        let modes_of_lin = |lin: &Linearisation,
+                            previous: Option<&[AeroelasticMode]>|
+         -> Result<Vec<AeroelasticMode>, StabilityError> {
+            let e = lin.eigen()?;
+            max_residual.set(max_residual.get().max(e.max_residual()));
+            Ok(track(previous, modes_of(&e.values, lin.n)))
+        };
         let mut sweep: Vec<SweepPoint> = Vec::with_capacity(p.steps);
         let mut previous: Option<Vec<AeroelasticMode>> = None;
+        // (index of the first unstable sweep point, the unstable tracked mode)
         let mut bracket = None;
         // Equilibria found so far: (q, x_e), in evaluation order.
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
         for s in 0..p.steps {
-            let q = p.q_min + (p.q_max - p.q_min) * s as f64 / (p.steps.max(2) - 1) as f64;
+            let grid = p.q_min + (p.q_max - p.q_min) * s as f64 / (p.steps - 1) as f64;
+            let q = if grid == 0.0 { 0.0 } else { grid.max(q_low) };
             let last = found
                 .last()
                 .map_or_else(|| vec![0.0; n], |(_, x)| x.clone());
             let lin = self.at(q, &last)?;
-            let modes = track(previous.as_deref(), lin.modes()?);
+            let modes = modes_of_lin(&lin, previous.as_deref())?;
             if bracket.is_none() {
                 if let Some(k) = modes
                     .iter()
                     .position(|m| m.damping_ratio < -UNSTABLE_DAMPING)
                 {
-                    bracket = Some(match sweep.last() {
-                        Some(prev) => (prev.q, q, k),
-                        None => (q, q, k),
-                    });
+                    bracket = Some((s, k));
                 }
             }
             sweep.push(SweepPoint {
@@ -387,18 +478,21 @@ impl<'a> FlutterAnalysis<'a> {
             previous = Some(modes);
             found.push((q, lin.equilibrium.x));
         }
-        let Some((q_lo, q_hi, k)) = bracket else {
+        let Some((hi_index, k)) = bracket else {
             return Ok(FlutterResult {
                 mach: self.mach,
                 alpha: self.alpha,
                 q_flutter: None,
+                location: None,
                 frequency_hz: None,
                 coupling_modes: None,
                 q_zw_zero: None,
+                q_lowest: q_low,
+                max_eigen_residual: max_residual.get(),
                 sweep,
             });
         };
-        let lo_index = sweep.iter().position(|s| s.q == q_lo).unwrap_or(0);
+        let lo_index = hi_index.saturating_sub(1);
         let x_lo = found[lo_index].1.clone();
         let reference = sweep[lo_index].modes.clone();
         // The linearisation at q, started from the nearest equilibria found so far.
@@ -409,26 +503,72 @@ impl<'a> FlutterAnalysis<'a> {
                 found.push((q, lin.equilibrium.x.clone()));
                 Ok(lin)
             };
-        // Refine the crossing of Re λ_k = 0.
-        let (neg, pos) = if q_lo == q_hi {
-            let lin = evaluate(q_lo, &mut found)?;
-            let m = track(Some(&reference), lin.modes()?);
-            let e = (q_lo, m[k].eigenvalue.re, m);
-            (e.clone(), e)
+        // The modes at q, tracked from the bracket's lower end.
+        let modes_at = |q: f64,
+                        found: &mut Vec<(f64, Vec<f64>)>|
+         -> Result<Vec<AeroelasticMode>, StabilityError> {
+            let lin = evaluate(q, found)?;
+            modes_of_lin(&lin, Some(&reference))
+        };
+        // Re λ of mode k as the function to zero.
+        let growth_of = |q: f64, modes: Vec<AeroelasticMode>, k: usize| -> Evaluation {
+            (q, modes[k].eigenvalue.re, modes)
+        };
+        let unstable = |modes: &[AeroelasticMode]| {
+            modes
+                .iter()
+                .position(|m| m.damping_ratio < -UNSTABLE_DAMPING)
+        };
+        // The bracket's ends are sweep points: their tracked modes are already known
+        // (tracked from `reference`, the lower end itself).
+        let end = |i: usize, k: usize| growth_of(sweep[i].q, sweep[i].modes.clone(), k);
+        let mut k = k;
+        // The stable end of the bracket (Ok), raised from still air to q_lowest, or the
+        // evaluation at the lowest resolved q if a mode is unstable there already (Err):
+        // at the first sweep point, at a sweep point raised to q_lowest, or at q_lowest.
+        let lower = if hi_index == 0 || sweep[hi_index].q <= q_low {
+            Err(end(hi_index, k))
+        } else if sweep[lo_index].q < q_low {
+            let modes = modes_at(q_low, &mut found)?;
+            if modes[k].eigenvalue.re > 0.0 {
+                Err(growth_of(q_low, modes, k))
+            } else if let Some(j) = unstable(&modes) {
+                k = j;
+                Err(growth_of(q_low, modes, j))
+            } else {
+                Ok(growth_of(q_low, modes, k))
+            }
         } else {
-            let mut growth = |q: f64| -> Result<(f64, Vec<AeroelasticMode>), StabilityError> {
-                let lin = evaluate(q, &mut found)?;
-                let modes = track(Some(&reference), lin.modes()?);
-                Ok((modes[k].eigenvalue.re, modes))
-            };
-            // The bracket's ends are sweep points: their tracked modes are already known
-            // (tracked from `reference`, the lower end itself).
-            let hi_index = lo_index + 1;
-            let end = |i: usize| -> Evaluation {
-                let m = sweep[i].modes.clone();
-                (sweep[i].q, m[k].eigenvalue.re, m)
-            };
-            find_root(&mut growth, end(lo_index), end(hi_index), p.q_tolerance)?
+            Ok(end(lo_index, k))
+        };
+        let (location, neg, pos) = match lower {
+            Err(e) => (FlutterLocation::AtOrBelowLowest, e.clone(), e),
+            Ok(lo) => {
+                // Brent on Re λ_k; if another mode is unstable at the stable end of the
+                // result, it crosses lower in the interval: refine that one on the interval
+                // below (at most once per mode).
+                let mut hi = end(hi_index, k);
+                let mut lo = lo;
+                let mut rebrackets = 0;
+                let (neg, pos) = loop {
+                    let mode = k;
+                    let mut f = |q: f64| -> Result<(f64, Vec<AeroelasticMode>), StabilityError> {
+                        let m = modes_at(q, &mut found)?;
+                        Ok((m[mode].eigenvalue.re, m))
+                    };
+                    let (neg, pos) = find_root(&mut f, lo.clone(), hi, p.q_tolerance)?;
+                    match unstable(&neg.2) {
+                        Some(j) if rebrackets < n => {
+                            rebrackets += 1;
+                            k = j;
+                            hi = growth_of(neg.0, neg.2, j);
+                            lo = growth_of(lo.0, lo.2, j);
+                        }
+                        _ => break (neg, pos),
+                    }
+                };
+                (FlutterLocation::Crossing, neg, pos)
+            }
         };
         let (q_f, modes_f) = (pos.0, pos.2.clone());
         let frequency = modes_f[k].frequency_hz;
@@ -451,27 +591,44 @@ impl<'a> FlutterAnalysis<'a> {
             .position(|w| w[0].zw_margin > 0.0 && w[1].zw_margin <= 0.0)
         {
             let (w0, w1) = (&sweep[i], &sweep[i + 1]);
-            if w0.q == q_lo && w1.q == q_hi && zw(&neg.2) > 0.0 && zw(&pos.2) <= 0.0 {
+            if i + 1 == hi_index
+                && location == FlutterLocation::Crossing
+                && zw(&neg.2) > 0.0
+                && zw(&pos.2) <= 0.0
+            {
                 q_zw = Some(pos.0);
             } else {
                 let reference = w0.modes.clone();
-                let end = |w: &SweepPoint| -> Evaluation { (w.q, -w.zw_margin, w.modes.clone()) };
-                let (a, b) = (end(w0), end(w1));
                 let mut margin = |q: f64| -> Result<(f64, Vec<AeroelasticMode>), StabilityError> {
                     let lin = evaluate(q, &mut found)?;
-                    let modes = track(Some(&reference), lin.modes()?);
+                    let modes = modes_of_lin(&lin, Some(&reference))?;
                     Ok((-zw(&modes), modes))
                 };
-                q_zw = Some(find_root(&mut margin, a, b, p.q_tolerance)?.1 .0);
+                let b = (w1.q, -w1.zw_margin, w1.modes.clone());
+                let a = if w0.q < q_low && w1.q > q_low {
+                    let (f, m) = margin(q_low)?;
+                    (q_low, f, m)
+                } else {
+                    (w0.q, -w0.zw_margin, w0.modes.clone())
+                };
+                q_zw = Some(if a.1 > 0.0 || w1.q <= q_low {
+                    // Negative at the lowest resolved q already.
+                    q_low
+                } else {
+                    find_root(&mut margin, a, b, p.q_tolerance)?.1 .0
+                });
             }
         }
         Ok(FlutterResult {
             mach: self.mach,
             alpha: self.alpha,
             q_flutter: Some(q_f),
+            location: Some(location),
             frequency_hz: Some(frequency),
             coupling_modes: Some((k, partner)),
             q_zw_zero: q_zw,
+            q_lowest: q_low,
+            max_eigen_residual: max_residual.get(),
             sweep,
         })
     }
@@ -625,6 +782,262 @@ mod tests {
         AeroelasticModel::new(&Fin::new(def).unwrap(), AeroSettings::default()).unwrap()
     }
 
+    /// The soft (polyamide-like) fin of issue 11: E 3 GPa, ρ 1200 kg/m³, c_r 0.345 m, c_t
+    /// 0.203 m, b 0.766 m, Λ 44.8°, t 3.25 mm, bevels 29.1/21.1 mm, 8 × 24, 6 modes;
+    /// `youngs_modulus` overrides E.
+    fn soft_fin(youngs_modulus: f64) -> AeroelasticModel {
+        let mut def = *Fin::default().definition();
+        def.planform.root_chord = 0.345;
+        def.planform.tip_chord = 0.203;
+        def.planform.span = 0.766;
+        def.planform.sweep_le = 44.8;
+        def.section.thickness = 3.25e-3;
+        def.section.le_bevel = 0.0291;
+        def.section.te_bevel = 0.0211;
+        def.material.youngs_modulus = youngs_modulus;
+        def.material.density = 1200.0;
+        def.mesh.chordwise = 8;
+        def.mesh.spanwise = 24;
+        AeroelasticModel::new(&Fin::new(def).unwrap(), AeroSettings::default()).unwrap()
+    }
+
+    const SOFT_MACH: f64 = 3.849;
+
+    fn soft_search(
+        model: &AeroelasticModel,
+        alpha_deg: f64,
+        params: FlutterParams,
+    ) -> FlutterResult {
+        FlutterAnalysis::new(model, SOFT_MACH, alpha_deg.to_radians(), params)
+            .run()
+            .unwrap()
+    }
+
+    /// Issue 11's soft fin at M 3.849, α 3.926° over 0–500 kPa: the search used to take
+    /// Brent's minimum step (½ · 1e−7 Pa) from the still-air end of the first bracket and
+    /// fail on the atmosphere table at P∞ = 4.8e−9 Pa. Now the bracket's lower end is
+    /// q_lowest = γ/2 M² · 0.3734 Pa = 3.87 Pa, where every mode is damped (the aerodynamic
+    /// damping derivative dζ/dq is positive for all six), and the flutter point is the
+    /// crossing of mode 2 coalescing with mode 1 near 0.9 kPa, every mode stable at the stable
+    /// end of the final bracket.
+    #[test]
+    fn soft_fin_flutters_at_a_low_but_resolved_q() {
+        let model = soft_fin(3e9);
+        let params = FlutterParams {
+            q_max: 500e3,
+            steps: 26,
+            ..FlutterParams::default()
+        };
+        let r = soft_search(&model, 3.926, params);
+        let q_low = lowest_dynamic_pressure(SOFT_MACH);
+        assert_eq!(r.q_lowest, q_low);
+        assert!((q_low - 3.872).abs() < 1e-3, "{q_low}");
+        let q = r.q_flutter.unwrap();
+        eprintln!(
+            "soft fin: q_F = {q:.2} Pa, {:.3} Hz, modes {:?}, max eigen residual {:.2e}",
+            r.frequency_hz.unwrap(),
+            r.coupling_modes,
+            r.max_eigen_residual
+        );
+        assert_eq!(r.location, Some(FlutterLocation::Crossing));
+        assert_eq!(r.coupling_modes, Some((1, 0)));
+        assert!((800.0..1000.0).contains(&q), "{q}");
+        let analysis = FlutterAnalysis::new(&model, SOFT_MACH, 3.926f64.to_radians(), params);
+        let at_low = analysis.at(q_low, &[0.0; 6]).unwrap().modes().unwrap();
+        assert!(at_low.iter().all(|m| m.damping_ratio > 0.0), "{at_low:?}");
+        let below = analysis
+            .at(q * (1.0 - 1e-6), &[0.0; 6])
+            .unwrap()
+            .modes()
+            .unwrap();
+        assert!(below.iter().all(|m| m.damping_ratio >= 0.0), "{below:?}");
+        // The same with a given static temperature (no atmosphere table): the same bound.
+        let with_t = soft_search(
+            &model,
+            3.926,
+            FlutterParams {
+                static_temperature: Some(230.0),
+                ..params
+            },
+        );
+        assert_eq!(with_t.location, Some(FlutterLocation::Crossing));
+        assert!(with_t.q_flutter.unwrap() > q_low);
+    }
+
+    /// A mode unstable already at the lowest q the search resolves is flutter "at or below"
+    /// that q: at q_min = 1 kPa for the soft fin (above its 0.9 kPa flutter point), and at
+    /// γ/2 M² · 0.3734 Pa for the same fin in a rubber-like material (E = 3 MPa), which
+    /// flutters below the 86 km pressure of the standard atmosphere. (Its 20 kPa sweep finds
+    /// mode 3 unstable first; at q_lowest mode 2 is unstable already, and the result names
+    /// it.)
+    #[test]
+    fn flutter_at_or_below_the_lowest_resolved_q() {
+        let r = soft_search(
+            &soft_fin(3e9),
+            3.926,
+            FlutterParams {
+                q_min: 1e3,
+                q_max: 500e3,
+                steps: 26,
+                ..FlutterParams::default()
+            },
+        );
+        assert_eq!(r.location, Some(FlutterLocation::AtOrBelowLowest));
+        assert_eq!((r.q_flutter, r.q_lowest), (Some(1e3), 1e3));
+        assert_eq!(r.sweep[0].q, 1e3);
+        let rubber = soft_fin(3e6);
+        for (q_max, steps) in [
+            (500e3, 26),
+            (20.0, 11),
+            (2.0 * lowest_dynamic_pressure(SOFT_MACH), 2),
+        ] {
+            let r = soft_search(
+                &rubber,
+                0.5,
+                FlutterParams {
+                    q_max,
+                    steps,
+                    ..FlutterParams::default()
+                },
+            );
+            let q_low = lowest_dynamic_pressure(SOFT_MACH);
+            assert_eq!(
+                r.location,
+                Some(FlutterLocation::AtOrBelowLowest),
+                "{q_max}"
+            );
+            assert_eq!(r.q_flutter, Some(q_low), "{q_max}");
+            assert_eq!(r.coupling_modes.map(|m| m.0), Some(1), "{q_max}");
+            assert!(r.sweep.iter().all(|p| p.q == 0.0 || p.q >= q_low));
+        }
+        // Sweep points below q_lowest are raised to it.
+        let r = soft_search(
+            &rubber,
+            0.5,
+            FlutterParams {
+                q_max: 30.0,
+                steps: 31,
+                ..FlutterParams::default()
+            },
+        );
+        let q_low = lowest_dynamic_pressure(SOFT_MACH);
+        assert_eq!(r.sweep[1].q, q_low);
+        assert_eq!(r.sweep[4].q, 4.0);
+    }
+
+    /// The soft fin's shape in a material 10 times softer (E = 300 MPa), M 3.849, α 0.5°:
+    /// mode 2 flutters at 90 Pa with mode 1 and is stable again by 20 kPa, the first sweep
+    /// point, where mode 3 is the first unstable one. Brent on mode 3 alone finds its
+    /// crossing near 19.8 kPa, where mode 2 is unstable; the refinement then brackets mode 2
+    /// below it, so q_F is the lowest crossing (the same as a 2001-point sweep finds).
+    #[test]
+    fn the_lowest_crossing_wins_over_the_first_unstable_mode_of_the_sweep() {
+        let model = soft_fin(3e8);
+        let coarse = soft_search(
+            &model,
+            0.5,
+            FlutterParams {
+                q_max: 500e3,
+                steps: 26,
+                ..FlutterParams::default()
+            },
+        );
+        assert_eq!(coarse.location, Some(FlutterLocation::Crossing));
+        assert_eq!(coarse.coupling_modes, Some((1, 0)));
+        let q = coarse.q_flutter.unwrap();
+        assert!((85.0..95.0).contains(&q), "{q}");
+        // The sweep's first unstable point has mode 3 unstable and mode 2 stable.
+        let first = coarse.sweep.iter().find(|p| p.q > 0.0).unwrap();
+        assert!(first.modes[2].damping_ratio < 0.0 && first.modes[1].damping_ratio > 0.0);
+        let fine = soft_search(
+            &model,
+            0.5,
+            FlutterParams {
+                q_max: 200.0,
+                steps: 41,
+                ..FlutterParams::default()
+            },
+        );
+        let qf = fine.q_flutter.unwrap();
+        assert!((q - qf).abs() <= 1e-6 * q, "{q} vs {qf}");
+    }
+
+    /// Settings outside their ranges are typed errors naming the setting.
+    #[test]
+    fn search_settings_are_checked() {
+        let model = small_model(2);
+        let q_low = lowest_dynamic_pressure(2.51);
+        for (params, name) in [
+            (
+                FlutterParams {
+                    q_min: -1.0,
+                    ..FlutterParams::default()
+                },
+                "q_min",
+            ),
+            (
+                FlutterParams {
+                    q_min: f64::NAN,
+                    ..FlutterParams::default()
+                },
+                "q_min",
+            ),
+            (
+                FlutterParams {
+                    q_max: 0.5 * q_low,
+                    ..FlutterParams::default()
+                },
+                "q_max",
+            ),
+            (
+                FlutterParams {
+                    q_min: 5e3,
+                    q_max: 5e3,
+                    ..FlutterParams::default()
+                },
+                "q_max",
+            ),
+            (
+                FlutterParams {
+                    steps: 1,
+                    ..FlutterParams::default()
+                },
+                "steps",
+            ),
+            (
+                FlutterParams {
+                    q_tolerance: 0.0,
+                    ..FlutterParams::default()
+                },
+                "q_tolerance",
+            ),
+            (
+                FlutterParams {
+                    structural_damping: -0.01,
+                    ..FlutterParams::default()
+                },
+                "structural_damping",
+            ),
+        ] {
+            match FlutterAnalysis::new(&model, 2.51, 0.0, params).run() {
+                Err(StabilityError::Setting { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("{name}: {other:?}"),
+            }
+        }
+        let e = FlutterAnalysis::new(
+            &model,
+            2.51,
+            0.0,
+            FlutterParams {
+                q_max: 1.0,
+                ..FlutterParams::default()
+            },
+        )
+        .run()
+        .unwrap_err();
+        assert!(e.to_string().contains("q_max = 1 is outside"), "{e}");
+    }
+
     /// `linearise` takes K_aero from the equilibrium and C_aero from its own velocity-only
     /// dual passes: the matrices of `jacobians` with damping at the equilibrium, K bitwise
     /// and C to round-off (with no displacement direction seeded the shock relations take
@@ -675,9 +1088,8 @@ mod tests {
         }
     }
 
-    /// A state matrix the QR iteration cannot reduce (a NaN entry) gives the typed error
-    /// naming the size and the cap, instead of iterating forever; the same linearisation
-    /// with finite entries gives n modes.
+    /// A state matrix with a NaN entry gives the typed error naming the entry, instead of
+    /// iterating on it; the same linearisation with finite entries gives n modes.
     #[test]
     fn eigenvalues_of_a_non_finite_state_matrix_are_an_error() {
         let model = small_model(4);
@@ -692,14 +1104,15 @@ mod tests {
         assert_eq!(lin.modes().unwrap().len(), 4);
         lin.stiffness[1] = f64::NAN;
         let err = lin.modes().unwrap_err();
-        assert_eq!(
-            err,
-            StabilityError::Eigenvalues {
-                size: 8,
-                max_iterations: 8 * EIGEN_ITERATIONS_PER_ROW
-            }
+        // Row 4 + 1 (the second-order rows), column 2 of the 8 x 8 state matrix.
+        assert!(
+            matches!(
+                err,
+                StabilityError::Eigen(EigenError::NonFinite { row: 4, col: 1, .. })
+            ),
+            "{err:?}"
         );
-        assert!(err.to_string().contains("8 x 8 state matrix"), "{err}");
+        assert!(err.to_string().contains("(5, 2) = NaN"), "{err}");
     }
 
     /// Brent's method brackets the root to the tolerance, with the sides as documented,

@@ -91,8 +91,8 @@
 //! parabolic refinement. With several modes the fit returns the rate of the envelope, i.e.
 //! of the dominant mode once the others have decayed within the window.
 
-use nalgebra::linalg::Schur;
-use nalgebra::{Complex, DMatrix, DVector, Matrix3, Matrix4};
+use super::eigen::{eigen, EigenError};
+use nalgebra::{Complex, DMatrix, DVector, Matrix3};
 use std::f64::consts::PI;
 use std::fmt;
 
@@ -113,8 +113,8 @@ pub enum TimeHistoryError {
     RankDeficient { singular_value_ratio: f64 },
     /// The envelope is identically zero.
     ZeroSignal,
-    /// The eigenvalue iteration for the roots of the AR polynomial did not converge.
-    RootsNotConverged,
+    /// The roots of the AR polynomial could not be computed (non-finite coefficients).
+    Roots(EigenError),
 }
 
 impl fmt::Display for TimeHistoryError {
@@ -139,9 +139,7 @@ impl fmt::Display for TimeHistoryError {
                 "AR(4) regression is rank deficient (singular value ratio {singular_value_ratio:.3e}): the record does not hold two modes"
             ),
             TimeHistoryError::ZeroSignal => write!(f, "time history: the envelope is zero"),
-            TimeHistoryError::RootsNotConverged => {
-                write!(f, "AR(4) polynomial: the root iteration did not converge")
-            }
+            TimeHistoryError::Roots(e) => write!(f, "AR(4) polynomial roots: {e}"),
         }
     }
 }
@@ -284,7 +282,7 @@ pub fn fmds(y: &[f64], dt: f64) -> Result<Fmds, TimeHistoryError> {
     check(y, dt, 9)?;
     let ar = fit_ar4(y)?;
     let jury = JuryConditions::new(ar.coefficients);
-    let mut roots = quartic_roots(ar.coefficients).ok_or(TimeHistoryError::RootsNotConverged)?;
+    let mut roots = quartic_roots(ar.coefficients).map_err(TimeHistoryError::Roots)?;
     let mut eigenvalues = roots.map(|z| z.ln() / dt);
     let mut order = [0usize, 1, 2, 3];
     order.sort_by(|&i, &j| {
@@ -307,31 +305,20 @@ pub fn fmds(y: &[f64], dt: f64) -> Result<Fmds, TimeHistoryError> {
     })
 }
 
-/// Iteration cap of the Schur decomposition of the 4 × 4 companion matrix.
-const SCHUR_ITERATIONS: usize = 1000;
-
-/// Roots of z⁴ + a₁z³ + a₂z² + a₃z + a₄ as the eigenvalues of its companion matrix C (real
-/// Schur form with an iteration cap: nalgebra's `complex_eigenvalues` iterates without
-/// one). The Francis double-shift iteration can stall on spectra symmetric about the
-/// origin (e.g. z⁴ + a₂z² + a₄); then the eigenvalues of C + I, whose spectrum is shifted
-/// off that symmetry, are computed and shifted back.
-pub fn quartic_roots(a: [f64; 4]) -> Option<[Complex<f64>; 4]> {
+/// Roots of z⁴ + a₁z³ + a₂z² + a₃z + a₄ as the eigenvalues of its companion matrix C
+/// ([`super::eigen::eigen`]: balanced Francis QR with exceptional shifts, residuals checked,
+/// so spectra symmetric about the origin such as z⁴ + a₂z² + a₄ need no special case).
+pub fn quartic_roots(a: [f64; 4]) -> Result<[Complex<f64>; 4], EigenError> {
     let [a1, a2, a3, a4] = a;
-    let companion = Matrix4::new(
-        -a1, -a2, -a3, -a4, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+    let companion = DMatrix::from_row_slice(
+        4,
+        4,
+        &[
+            -a1, -a2, -a3, -a4, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+        ],
     );
-    let eig = |m: Matrix4<f64>, shift: f64| {
-        Schur::try_new(
-            m + Matrix4::identity() * shift,
-            f64::EPSILON,
-            SCHUR_ITERATIONS,
-        )
-        .map(|s| {
-            let e = s.complex_eigenvalues();
-            [e[0], e[1], e[2], e[3]].map(|z| z - shift)
-        })
-    };
-    eig(companion, 0.0).or_else(|| eig(companion, 1.0))
+    let e = eigen(&companion)?.values;
+    Ok([e[0], e[1], e[2], e[3]])
 }
 
 // ---------------------------------------------------------------------------------------
@@ -791,7 +778,7 @@ mod tests {
                         let (b1, c1) = (-2.2 + 0.275 * ib as f64, -1.3 + 0.1625 * ic as f64);
                         let (b2, c2) = (-2.2 + 0.275 * jb as f64, -1.3 + 0.1625 * jc as f64);
                         let a = [b1 + b2, c1 + c2 + b1 * b2, b1 * c2 + b2 * c1, c1 * c2];
-                        let Some(roots) = quartic_roots(a) else {
+                        let Ok(roots) = quartic_roots(a) else {
                             unconverged += 1;
                             continue;
                         };

@@ -28,7 +28,13 @@ most the internal &Delta;t with the inputs held; a step that fails is not commit
 eigenvalues of the state matrix, flutter q by root tracking over q, Zimmerman&ndash;Weissenburger
 margin of the coupling pair. The flutter outputs are recomputed when Mach moves by more than
 0.01 or the incidence by more than 0.5&deg;; the q search covers 0&ndash;500 kPa (capped at
-sea-level P&infin; with the standard atmosphere). <code>flutter_margin</code> = 1 &minus; q/q<sub>F</sub>.</li>
+sea-level P&infin; with the standard atmosphere). <code>flutter_margin</code> = 1 &minus; q/q<sub>F</sub>;
+<code>q_flutter</code> = 0 when no mode goes unstable in the range. The search never evaluates a q
+between still air and the lowest q it resolves, &gamma;/2 M&sup2; &times; 0.3734 Pa (P&infin; at
+86 km, the end of the standard atmosphere; 2.35 Pa at M 3): if a mode is unstable there already,
+<code>q_flutter</code> is that q and the flutter point is at or below it (a very flexible fin),
+and <code>flutter_margin</code> = 1 &minus; q/q<sub>F</sub> is an upper bound. Eigenvalues: balanced
+Francis QR with exceptional shifts (faer), every eigenpair checked by its residual.</li>
 </ul>
 <h2>Validity limits</h2>
 <ul>

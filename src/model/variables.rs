@@ -304,7 +304,9 @@ pub static VARIABLES: &[Variable] = &[
     Variable::real(
         "q_flutter",
         vr::Q_FLUTTER,
-        "Flutter dynamic pressure at the current Mach number and incidence",
+        "Flutter dynamic pressure at the current Mach number and incidence (0: no flutter in \
+         the search range; gamma/2 Mach^2 x 0.3734 Pa, the lowest q resolved, when a mode is \
+         unstable there already: flutter at or below that q)",
     )
     .output()
     .unit("Pa"),

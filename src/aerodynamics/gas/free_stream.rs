@@ -4,7 +4,7 @@
 //! P∞ = 2 q∞ / (γ M∞²); T∞ from the 1976 U.S. Standard Atmosphere at pressure P∞ (unless
 //! a static temperature is given); a∞ = √(γ R T∞), V∞ = M∞ a∞, ρ∞ = P∞ / (R T∞).
 
-use super::atmosphere::{temperature_at_pressure, AtmosphereError};
+use super::atmosphere::{temperature_at_pressure, AtmosphereError, P_MAX_PA, P_MIN_PA};
 use std::fmt;
 
 /// Ratio of specific heats of air, γ.
@@ -119,6 +119,20 @@ impl FreeStream {
     }
 }
 
+/// The dynamic pressure at which P∞ = 2q/(γM²) is the 1976 U.S. Standard Atmosphere's
+/// lowest pressure (0.3734 Pa, 86 km) \[Pa\]: q = γ/2 M² P(86 km) (1.65 Pa at M 2.51, 2.35 Pa at M 3). The
+/// smallest positive q the standard atmosphere gives a temperature for, and the lowest q the
+/// flutter search resolves ([`crate::coupling::stability::FlutterAnalysis::q_lowest`]).
+pub fn lowest_dynamic_pressure(mach: f64) -> f64 {
+    0.5 * GAMMA * mach * mach * P_MIN_PA
+}
+
+/// The dynamic pressure at which P∞ is the standard atmosphere's sea-level pressure
+/// (101 325 Pa) \[Pa\]: q = γ/2 M² P₀, the largest q it gives a temperature for.
+pub fn highest_dynamic_pressure(mach: f64) -> f64 {
+    0.5 * GAMMA * mach * mach * P_MAX_PA
+}
+
 /// Temperature used at q∞ = 0, where no pressure altitude exists (sea level, 288.15 K).
 const STILL_AIR_TEMPERATURE: f64 = 288.15;
 
@@ -133,6 +147,28 @@ mod tests {
             alpha: alpha_deg.to_radians(),
             static_temperature: None,
         }
+    }
+
+    /// At the lowest and highest dynamic pressure of the standard atmosphere the free stream
+    /// exists (P∞ within the table to its rounding slack), just outside it does not.
+    #[test]
+    fn standard_atmosphere_dynamic_pressure_range() {
+        for k in 0..=400 {
+            let mach = 1.0 + 1e-6 + k as f64 * 0.0225;
+            for (q, inside) in [
+                (lowest_dynamic_pressure(mach), true),
+                (highest_dynamic_pressure(mach), true),
+                (lowest_dynamic_pressure(mach) * (1.0 - 1e-9), false),
+                (highest_dynamic_pressure(mach) * (1.0 + 1e-9), false),
+            ] {
+                let fs = FreeStream::new(FlowCondition {
+                    dynamic_pressure: q,
+                    ..cond(mach, 0.0, 0.0)
+                });
+                assert_eq!(fs.is_ok(), inside, "M {mach}, q {q}: {fs:?}");
+            }
+        }
+        assert!((lowest_dynamic_pressure(2.51) - 1.6465).abs() < 1e-3);
     }
 
     /// physics.md §8: q = 108 kPa, M = 2.51 → P∞ = 24 490 Pa, T∞ = 219.93 K, ρ∞ = 0.3879;
