@@ -254,7 +254,13 @@ fn simulation_flutter_outputs_equal_direct_analysis() {
         steps: 26,
         ..FlutterParams::default()
     };
+    let correction = sim.correction().cloned();
+    assert!(
+        correction.is_some(),
+        "the default aerodynamics is the lifting surface"
+    );
     let direct = FlutterAnalysis::new(&model, 2.51, alpha, params)
+        .with_correction(correction.as_deref())
         .run()
         .unwrap();
     eprintln!(

@@ -10,10 +10,14 @@
 //! table with `eprintln!` and asserts what the table must show.
 //!
 //! Flight condition throughout: M = 2.51, standard atmosphere at each P∞ (physics.md §4.1),
-//! no structural damping, third-order LPT with the Donovan / Van Dyke coefficients.
+//! no structural damping, third-order LPT with the Donovan / Van Dyke coefficients about
+//! w0 = 0, strip aerodynamics (SE/LPT alone: the method the dissertation's numbers belong
+//! to). The same studies with the lifting-surface correction are in
+//! `tests/lifting_surface_studies.rs`.
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
+use aerofin::aerodynamics::Aerodynamics;
 use aerofin::coupling::aeroelastic::{AeroelasticModel, D8};
 use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationError, SimulationSettings};
@@ -40,7 +44,11 @@ fn fin(chordwise: usize, spanwise: usize, modes: usize) -> Fin {
 }
 
 fn model(chordwise: usize, spanwise: usize, modes: usize) -> AeroelasticModel {
-    AeroelasticModel::new(&fin(chordwise, spanwise, modes), AeroSettings::default()).expect("modes")
+    let strip = AeroSettings {
+        aerodynamics: Aerodynamics::Strip,
+        ..AeroSettings::default()
+    };
+    AeroelasticModel::new(&fin(chordwise, spanwise, modes), strip).expect("modes")
 }
 
 /// The default ATM model: 20 × 44, 6 modes.

@@ -28,7 +28,8 @@
 use aerofin::aerodynamics::gas::free_stream::FlowError;
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::strip::piston_coefficients::CoefficientSet;
-use aerofin::aerodynamics::strip::piston_theory::PistonOrder;
+use aerofin::aerodynamics::strip::piston_theory::{PistonDownwash, PistonOrder};
+use aerofin::aerodynamics::Aerodynamics;
 use aerofin::coupling::newmark::StepError;
 use aerofin::coupling::simulation::{
     Formulation, Inputs, Outputs, Simulation, SimulationError, SimulationSettings,
@@ -177,7 +178,21 @@ fn settings(rng: &mut Rng, modes: usize) -> SimulationSettings {
                 CoefficientSet::Nastran,
                 CoefficientSet::ShockCorrected,
             ][rng.below(4)],
-            ..AeroSettings::default()
+            piston_downwash: if rng.chance(0.2) {
+                PistonDownwash::SurfaceInclination
+            } else {
+                PistonDownwash::Motion
+            },
+            // the lifting-surface correction in a fifth of the cases (its build, ~0.1 s,
+            // would dominate the run otherwise), on coarse boxes
+            aerodynamics: if rng.chance(0.2) {
+                Aerodynamics::LiftingSurface {
+                    boxes: 8 + rng.below(9),
+                    lags: rng.below(5),
+                }
+            } else {
+                Aerodynamics::Strip
+            },
         },
         structural_damping: rng.range(0.0, 0.05),
         dt: if rng.chance(0.8) {
@@ -191,7 +206,7 @@ fn settings(rng: &mut Rng, modes: usize) -> SimulationSettings {
         perturb_mode: 1 + rng.below(modes.max(1)),
         ..SimulationSettings::default()
     };
-    for field in broken(rng, 8, 0.75) {
+    for field in broken(rng, 9, 0.75) {
         match field {
             0 => s.structural_damping = invalid_real(rng, 0.0, 1.0),
             1 => s.dt = invalid_real(rng, 0.0, 1.0).min(-1e-9),
@@ -200,6 +215,19 @@ fn settings(rng: &mut Rng, modes: usize) -> SimulationSettings {
             4 => s.initial_modal_velocity = [f64::NAN, f64::INFINITY][rng.below(2)],
             5 => s.perturb_mode = [0, modes + 1][rng.below(2)],
             6 => s.static_temperature = Some(invalid_real(rng, 0.0, 1000.0).min(0.0)),
+            7 => {
+                s.aero.aerodynamics = if rng.chance(0.5) {
+                    Aerodynamics::LiftingSurface {
+                        boxes: [0, 7, 401][rng.below(3)],
+                        lags: 2,
+                    }
+                } else {
+                    Aerodynamics::LiftingSurface {
+                        boxes: 8,
+                        lags: 5 + rng.below(3),
+                    }
+                }
+            }
             _ => s.max_coupling_iterations = 1,
         }
     }
@@ -447,6 +475,8 @@ fn random_fins_and_flight_conditions_give_results_or_typed_errors() {
             "settings: solver.max_coupling_iterations",
             "settings: solver.initial_modal_velocity",
             "settings: solver.perturb_mode",
+            "settings: solver.lifting_surface_boxes",
+            "settings: solver.lag_terms",
             "valid: fin file parsed",
             "valid: model built",
             "valid: 10 communication steps",

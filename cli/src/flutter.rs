@@ -5,8 +5,12 @@ use crate::args::{check_mach, check_temperature, Common, ModelSettings, SweepRan
 use crate::output::{number, print, print_json, progress, Csv};
 use crate::plot::{self, color, Cell, Field, Figure, Layer, Panel};
 use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterParams, FlutterResult};
+use aerofin::coupling::correction::ModalCorrection;
+use aerofin::coupling::stability::{
+    FlutterAnalysis, FlutterLocation, FlutterMethod, FlutterParams, FlutterResult,
+};
 use clap::Args;
+use clap::ValueEnum;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -29,6 +33,11 @@ pub struct FlutterArgs {
     pub range: SweepRange,
     #[command(flatten)]
     pub model: ModelSettings,
+    /// Eigenvalues of the state matrix (the lifting-surface correction as a rational
+    /// function with lag states) or the p-k iteration on the harmonic correction (no fit
+    /// error; a cross-check, slower).
+    #[arg(long, value_enum, value_name = "METHOD", default_value_t = MethodArg::Eigen)]
+    pub method: MethodArg,
     /// The sweep (q, frequency, damping ratio, eigenvalue of each tracked mode, ZW margin)
     /// as CSV.
     #[arg(long, value_name = "FILE.csv")]
@@ -36,6 +45,16 @@ pub struct FlutterArgs {
     /// Root locus, frequency and damping (V–g style) and ZW margin vs q as PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+}
+
+/// `--method`.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MethodArg {
+    /// Eigenvalues of the augmented state matrix.
+    #[default]
+    Eigen,
+    /// The p-k iteration on the harmonic lifting-surface forces.
+    Pk,
 }
 
 /// One sweep point in the JSON report (per-mode arrays in tracked order).
@@ -58,6 +77,12 @@ struct FlutterReport {
     q_max: f64,
     /// Flutter dynamic pressure [Pa], null when stable over the range.
     q_flutter: Option<f64>,
+    /// "crossing" (Re lambda crosses zero at q_flutter inside the range) or
+    /// "at_or_below_lowest_q" (unstable already at q_lowest = q_flutter: flutter at or below
+    /// it); null when stable over the range.
+    flutter_location: Option<&'static str>,
+    /// The lowest q the search evaluates above still air [Pa].
+    q_lowest: f64,
     flutter_frequency_hz: Option<f64>,
     /// The mode that goes unstable and its coalescence partner (1-based).
     coupling_modes: Option<[usize; 2]>,
@@ -82,6 +107,14 @@ fn params(
     }
 }
 
+/// The JSON/CSV name of a flutter location.
+fn location_key(l: FlutterLocation) -> &'static str {
+    match l {
+        FlutterLocation::Crossing => "crossing",
+        FlutterLocation::AtOrBelowLowest => "at_or_below_lowest_q",
+    }
+}
+
 fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
@@ -96,8 +129,24 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
     args.model.validate()?;
     let fin = args.common.load_fin()?;
     let model = AeroelasticModel::new(&fin, args.model.aero()).map_err(|e| e.to_string())?;
-    let p = params(&args.model, &args.range, args.mach, args.temperature);
+    let p = FlutterParams {
+        method: match args.method {
+            MethodArg::Eigen => FlutterMethod::Eigen,
+            MethodArg::Pk => FlutterMethod::Pk,
+        },
+        ..params(&args.model, &args.range, args.mach, args.temperature)
+    };
+    let correction = ModalCorrection::for_model(&model, args.mach, args.temperature)
+        .map_err(|e| e.to_string())?;
+    if p.method == FlutterMethod::Pk && correction.is_none() {
+        return Err(
+            "--method pk needs --aerodynamics lifting-surface (with strip \
+                    aerodynamics the loads are quasi-steady and the eigenvalue method is exact)"
+                .into(),
+        );
+    }
     let r = FlutterAnalysis::new(&model, args.mach, args.alpha.to_radians(), p)
+        .with_correction(correction.as_ref())
         .run()
         .map_err(|e| e.to_string())?;
     let report = FlutterReport {
@@ -106,6 +155,8 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         q_min: p.q_min,
         q_max: p.q_max,
         q_flutter: r.q_flutter,
+        flutter_location: r.location.map(location_key),
+        q_lowest: r.q_lowest,
         flutter_frequency_hz: r.frequency_hz,
         coupling_modes: r.coupling_modes.map(|(a, b)| [a + 1, b + 1]),
         zw_zero_q: r.q_zw_zero,
@@ -135,10 +186,23 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         "flutter analysis at M = {}, alpha = {} deg, q in [{:.1}, {:.1}] Pa ({} sweep points)\n",
         args.mach, args.alpha, p.q_min, p.q_max, p.steps
     );
-    match (r.q_flutter, r.frequency_hz, r.coupling_modes) {
-        (Some(q), Some(f), Some((a, b))) => {
+    match (r.q_flutter, r.frequency_hz, r.coupling_modes, r.location) {
+        (Some(q), Some(f), Some((a, b)), Some(FlutterLocation::Crossing)) => {
             s += &format!(
                 "  flutter q = {q:.1} Pa at {f:.2} Hz: mode {} goes unstable, coalescing with mode {}\n",
+                a + 1,
+                b + 1
+            );
+        }
+        (Some(q), Some(f), Some((a, b)), Some(FlutterLocation::AtOrBelowLowest)) => {
+            s += &format!(
+                "  flutter at or below q = {q:.4} Pa, the lowest q the search resolves ({}): mode {} \
+                 (at {f:.2} Hz, nearest mode {}) is unstable there already\n",
+                if q > p.q_min {
+                    "P = 2q/(gamma M^2) at the standard atmosphere's lowest pressure, 0.3734 Pa"
+                } else {
+                    "--q-min"
+                },
                 a + 1,
                 b + 1
             );
@@ -273,9 +337,12 @@ fn plot_flutter(
             "aerofin flutter: M = {}, alpha = {} deg{}",
             args.mach,
             args.alpha,
-            r.q_flutter
-                .map(|q| format!(", q_F = {:.1} kPa", q / 1e3))
-                .unwrap_or_else(|| ", no flutter in range".into())
+            match (r.q_flutter, r.location) {
+                (Some(q), Some(FlutterLocation::AtOrBelowLowest)) =>
+                    format!(", q_F <= {:.4} kPa (lowest q resolved)", q / 1e3),
+                (Some(q), _) => format!(", q_F = {:.1} kPa", q / 1e3),
+                (None, _) => ", no flutter in range".into(),
+            }
         ),
         (2, 2),
         &panels,
@@ -342,6 +409,30 @@ impl FromStr for Grid {
     }
 }
 
+/// `f` of every item on up to `jobs` threads, in the items' order.
+fn parallel_map<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let out: std::sync::Mutex<Vec<Option<R>>> =
+        std::sync::Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, items.len().max(1)) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(item) = items.get(i) else { break };
+                let r = f(item);
+                if let Ok(mut o) = out.lock() {
+                    o[i] = Some(r);
+                }
+            });
+        }
+    });
+    out.into_inner()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|r| r.expect("every item is mapped"))
+        .collect()
+}
+
 /// `aerofin envelope`.
 #[derive(Args, Debug)]
 pub struct EnvelopeArgs {
@@ -377,6 +468,8 @@ struct EnvelopePoint {
     mach: f64,
     alpha_deg: f64,
     q_flutter: Option<f64>,
+    /// As in `aerofin flutter --json`: "crossing", "at_or_below_lowest_q" or null.
+    flutter_location: Option<&'static str>,
     flutter_frequency_hz: Option<f64>,
     coupling_modes: Option<[usize; 2]>,
     zw_zero_q: Option<f64>,
@@ -412,7 +505,14 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .min(grid.len())
         .max(1);
-    let bar = progress(grid.len() as u64, "envelope");
+    let bar = progress((args.mach.0.len() + grid.len()) as u64, "envelope");
+    // The lifting-surface correction depends on Mach only: one per Mach number, shared by
+    // its incidences (built in parallel first).
+    let corrections = parallel_map(&args.mach.0, jobs, |&mach| {
+        let c = ModalCorrection::for_model(&model, mach, args.temperature);
+        bar.inc(1);
+        c
+    });
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(vec![None; grid.len()]);
     std::thread::scope(|scope| {
@@ -423,11 +523,20 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                     break;
                 };
                 let p = params(&args.model, &args.range, mach, args.temperature);
-                let point = match FlutterAnalysis::new(&model, mach, alpha.to_radians(), p).run() {
+                let m = i / args.alpha.0.len();
+                let analysis = match &corrections[m] {
+                    Ok(c) => FlutterAnalysis::new(&model, mach, alpha.to_radians(), p)
+                        .with_correction(c.as_ref())
+                        .run()
+                        .map_err(|e| e.to_string()),
+                    Err(e) => Err(e.to_string()),
+                };
+                let point = match analysis {
                     Ok(r) => EnvelopePoint {
                         mach,
                         alpha_deg: alpha,
                         q_flutter: r.q_flutter,
+                        flutter_location: r.location.map(location_key),
                         flutter_frequency_hz: r.frequency_hz,
                         coupling_modes: r.coupling_modes.map(|(a, b)| [a + 1, b + 1]),
                         zw_zero_q: r.q_zw_zero,
@@ -435,10 +544,12 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                     },
                     Err(e) => {
                         bar.suspend(|| eprintln!("warning: M = {mach}, alpha = {alpha} deg: {e}"));
+                        let e: String = e;
                         EnvelopePoint {
                             mach,
                             alpha_deg: alpha,
                             q_flutter: None,
+                            flutter_location: None,
                             flutter_frequency_hz: None,
                             coupling_modes: None,
                             zw_zero_q: None,
@@ -469,6 +580,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
             "mode_unstable",
             "mode_partner",
             "zw_zero_q",
+            "flutter_location",
             "error",
         ]
         .map(String::from);
@@ -488,6 +600,7 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
                 modes[0].clone(),
                 modes[1].clone(),
                 opt(p.zw_zero_q),
+                p.flutter_location.unwrap_or_default().to_string(),
                 p.error
                     .as_deref()
                     .map(|e| format!("\"{}\"", e.replace('"', "'")))
@@ -518,7 +631,11 @@ pub fn envelope(args: &EnvelopeArgs) -> Result<(), String> {
             "  {:>7.3}  {:>11.3}  {:>14}  {:>14}  {}\n",
             p.mach,
             p.alpha_deg,
-            p.q_flutter.map_or("none".into(), |q| format!("{q:.1}")),
+            match (p.q_flutter, p.flutter_location) {
+                (Some(q), Some("at_or_below_lowest_q")) => format!("<= {q:.1}"),
+                (Some(q), _) => format!("{q:.1}"),
+                (None, _) => "none".into(),
+            },
             p.flutter_frequency_hz
                 .map_or("-".into(), |f| format!("{f:.2}")),
             match (&p.error, p.coupling_modes) {

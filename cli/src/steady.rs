@@ -5,6 +5,7 @@ use crate::output::{print, print_json};
 use crate::plot::{self, Cell, Field, Figure};
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::coupling::aeroelastic::AeroelasticModel;
+use aerofin::coupling::correction::ModalCorrection;
 use aerofin::coupling::simulation::{Simulation, SimulationSettings};
 use clap::Args;
 use serde::Serialize;
@@ -182,9 +183,17 @@ fn steady_report(model: &Arc<AeroelasticModel>, args: &SteadyArgs) -> Result<Ste
         // The loads of the undeformed fin: the FMU's start with
         // solver.start_at_equilibrium = false (the same load evaluation at x = ẋ = 0), here
         // without requiring a static equilibrium to exist.
-        let r = model
+        let mut r = model
             .modal_loads(&fs, &zero, &zero, &mut ws)
             .map_err(|e| e.to_string())?;
+        // the lifting-surface correction's steady part at x = 0: the incidence's
+        let correction = ModalCorrection::for_model(&model, fs.mach, args.condition.temperature)
+            .map_err(|e| e.to_string())?;
+        if let Some(ops) = correction.map(|c| c.operators(&fs)) {
+            let f = ops.steady_force(&zero);
+            ws.q.iter_mut().zip(&f).for_each(|(q, f)| *q += f);
+            ops.correct_resultants(&f, model.aero.hinge_x, &mut r);
+        }
         let c = model.aero.coefficients(&fs, &r);
         let tip = model.tip_response(&zero);
         return Ok(SteadyReport {
@@ -213,10 +222,14 @@ fn steady_report(model: &Arc<AeroelasticModel>, args: &SteadyArgs) -> Result<Ste
     let sim = Simulation::with_model(model.clone(), settings, args.condition.inputs())
         .map_err(|e| e.to_string())?;
     let o = sim.outputs();
-    // Generalised forces at the equilibrium (ẋ = 0).
+    // Generalised forces at the equilibrium (ẋ = 0), with the correction's steady part.
     model
         .modal_loads(&fs, &o.x, &zero, &mut ws)
         .map_err(|e| e.to_string())?;
+    if let Some(c) = sim.correction() {
+        let f = c.operators(&fs).steady_force(&o.x);
+        ws.q.iter_mut().zip(&f).for_each(|(q, f)| *q += f);
+    }
     let c = &o.coefficients;
     Ok(SteadyReport {
         CN: c.cn,

@@ -203,7 +203,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
                     if f.is_empty() {
                         f64::NAN
                     } else {
-                        f.parse().unwrap()
+                        f.parse().unwrap_or(f64::NAN)
                     }
                 })
                 .collect()

@@ -24,6 +24,7 @@ use crate::aerodynamics::lifting_surface::rational_fit::{lag_roots, FitError, Ra
 use crate::aerodynamics::lifting_surface::{
     LiftingSurface, LiftingSurfaceError, LiftingSurfaceParams, ModalSolver, Planform,
 };
+use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::Aerodynamics;
 use nalgebra::{Complex, DMatrix};
 use std::fmt;
@@ -90,6 +91,11 @@ impl HarmonicCorrection {
             let col = if c < n { c } else { n + 1 };
             self.q_3d[(r, col)] - self.q_pt1[(r, col)]
         }))
+    }
+
+    /// The reference semi-chord b of the reduced frequency k = ω b/U \[m\].
+    pub fn reference_length(&self) -> f64 {
+        self.reference_length
     }
 
     /// Highest reduced frequency the boxes resolve.
@@ -317,6 +323,25 @@ impl CorrectionOperators {
             }
             *o = f;
         }
+    }
+
+    /// Adds the normal force and pitching moment of a correction force `force` (length
+    /// n + 2, from [`CorrectionOperators::force`]) to the resultants `r`; the hinge moment
+    /// about x = `hinge_x` \[m\] follows, M_h = M_y + x_h F_z.
+    pub fn correct_resultants(&self, force: &[f64], hinge_x: f64, r: &mut Resultants<f64>) {
+        let n = self.modes;
+        r.normal_force += force[n];
+        r.pitching_moment += force[n + 1];
+        r.hinge_moment = r.pitching_moment + hinge_x * r.normal_force;
+    }
+
+    /// The steady correction at modal displacements `x` (at rest, the lag states zero):
+    /// q∞ A₀ x + the incidence force (length n + 2).
+    pub fn steady_force(&self, x: &[f64]) -> Vec<f64> {
+        let zero = vec![0.0; self.modes];
+        let mut f = vec![0.0; self.modes + RESULTANT_ROWS];
+        self.force(x, &zero, &zero, &vec![0.0; self.lag_state_len()], &mut f);
+        f
     }
 
     /// Lag states after a step of Δt by the trapezoidal rule (consistent with average

@@ -15,7 +15,8 @@
 //! error carrying the residual history, never a silently wrong shape.
 
 use super::aeroelastic::{AeroelasticModel, D8};
-use super::correction::{CorrectionOperators, RESULTANT_ROWS};
+use super::correction::CorrectionOperators;
+use super::eigen::{eigen, EigenError};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -112,7 +113,6 @@ pub fn modal_equilibrium(
     let mut k_aero = vec![0.0; n * n];
     let mut c_dummy = vec![0.0; n * n];
     let mut history = Vec::new();
-    let mut steady = vec![0.0; n + RESULTANT_ROWS];
     // Q(x) + ΔQ(x) and its Jacobian at x, with the resultants.
     let mut loads =
         |x: &[f64], k_aero: &mut [f64]| -> Result<(Vec<f64>, Resultants<f64>), EquilibriumError> {
@@ -120,13 +120,11 @@ pub fn modal_equilibrium(
                 .jacobians(fs, x, &zero, &mut ws, false, k_aero, &mut c_dummy)
                 .map_err(EquilibriumError::Aerodynamics)?;
             if let Some(c) = correction {
-                c.force(x, &zero, &zero, &vec![0.0; c.lag_state_len()], &mut steady);
+                let steady = c.steady_force(x);
                 for (q, f) in q.iter_mut().zip(&steady) {
                     *q += f;
                 }
-                r.normal_force += steady[n];
-                r.pitching_moment += steady[n + 1];
-                r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+                c.correct_resultants(&steady, model.aero.hinge_x, &mut r);
             }
             Ok((q, r))
         };
@@ -178,24 +176,47 @@ fn q_scale(q: &[f64], omega2: &[f64]) -> f64 {
 }
 
 /// Spectral radius of the fixed-point operator Ω⁻² ∂Q/∂x of the iteration x ← Ω⁻² Q(x)
-/// at `x` (above one: the plain fixed point diverges there).
+/// at `x` (above one: the plain fixed point diverges there). A diagnostic: an
+/// out-of-envelope load or an operator whose eigenvalues fail (non-finite) is the error.
 pub fn fixed_point_spectral_radius(
     model: &AeroelasticModel,
     fs: &FreeStream,
     x: &[f64],
-) -> Result<f64, OutOfEnvelope> {
+) -> Result<f64, SpectralRadiusError> {
     let n = model.mode_count();
     let mut ws = model.workspace::<D8>();
     let mut k_aero = vec![0.0; n * n];
     let mut c = vec![0.0; n * n];
-    model.jacobians(fs, x, &vec![0.0; n], &mut ws, false, &mut k_aero, &mut c)?;
+    model
+        .jacobians(fs, x, &vec![0.0; n], &mut ws, false, &mut k_aero, &mut c)
+        .map_err(SpectralRadiusError::Aerodynamics)?;
     let w = model.omega();
     let g = DMatrix::from_fn(n, n, |r, c| k_aero[r * n + c] / (w[r] * w[r]));
-    Ok(g.complex_eigenvalues()
+    Ok(eigen(&g)
+        .map_err(SpectralRadiusError::Eigen)?
+        .values
         .iter()
         .map(|l| l.norm())
         .fold(0.0, f64::max))
 }
+
+/// Why [`fixed_point_spectral_radius`] has no answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpectralRadiusError {
+    Aerodynamics(OutOfEnvelope),
+    Eigen(EigenError),
+}
+
+impl fmt::Display for SpectralRadiusError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SpectralRadiusError::Aerodynamics(e) => write!(f, "fixed-point operator: {e}"),
+            SpectralRadiusError::Eigen(e) => write!(f, "fixed-point operator: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SpectralRadiusError {}
 
 /// A static equilibrium of the full-order model (all free DOF).
 #[derive(Clone, Debug, PartialEq)]
@@ -319,14 +340,7 @@ pub fn full_equilibrium(
                 .map_err(EquilibriumError::Aerodynamics)?;
             let x = modal_coordinates(model, &u);
             if let Some(c) = correction {
-                let nm = model.mode_count();
-                let mut f = vec![0.0; nm + RESULTANT_ROWS];
-                let z = vec![0.0; nm];
-                c.force(&x, &z, &z, &vec![0.0; c.lag_state_len()], &mut f);
-                resultants.normal_force += f[nm];
-                resultants.pitching_moment += f[nm + 1];
-                resultants.hinge_moment =
-                    resultants.pitching_moment + model.aero.hinge_x * resultants.normal_force;
+                c.correct_resultants(&c.steady_force(&x), model.aero.hinge_x, &mut resultants);
             }
             return Ok(FullEquilibrium {
                 u,
@@ -353,10 +367,7 @@ fn steady_correction(
     jq: &mut DMatrix<f64>,
 ) {
     let nm = model.mode_count();
-    let p = modal_coordinates(model, u);
-    let z = vec![0.0; nm];
-    let mut f = vec![0.0; nm + RESULTANT_ROWS];
-    c.force(&p, &z, &z, &vec![0.0; c.lag_state_len()], &mut f);
+    let f = c.steady_force(&modal_coordinates(model, u));
     let m = &model.structure.mass;
     for (k, fk) in f.iter().take(nm).enumerate() {
         f_full

@@ -5,6 +5,7 @@
 pub mod actuator;
 pub mod aeroelastic;
 pub mod correction;
+pub mod eigen;
 pub mod equilibrium;
 pub mod lti;
 pub mod newmark;

@@ -266,26 +266,19 @@ impl ModalNewmark {
         state: &State,
     ) -> Result<Resultants<f64>, OutOfEnvelope> {
         let r = model.modal_loads(fs, &state.u, &state.v, &mut self.ws)?;
-        Ok(self.corrected(model, state, r, false))
+        Ok(self.corrected(model, state, r))
     }
 
-    /// `r` with the correction's normal force and pitching moment at `state` added (the
-    /// correction force of `state` is computed unless `known` says it is in `self.force`).
+    /// `r` with the correction's normal force and pitching moment at `state` added.
     fn corrected(
         &mut self,
         model: &AeroelasticModel,
         state: &State,
         mut r: Resultants<f64>,
-        known: bool,
     ) -> Resultants<f64> {
         if let Some(c) = &self.correction {
-            let n = self.k.len();
-            if !known {
-                c.force(&state.u, &state.v, &state.a, &state.lag, &mut self.force);
-            }
-            r.normal_force += self.force[n];
-            r.pitching_moment += self.force[n + 1];
-            r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+            c.force(&state.u, &state.v, &state.a, &state.lag, &mut self.force);
+            c.correct_resultants(&self.force, model.aero.hinge_x, &mut r);
         }
         r
     }
@@ -314,7 +307,7 @@ impl ModalNewmark {
                 state.a.copy_from_slice(a.as_slice());
             }
         }
-        Ok(self.corrected(model, state, r, false))
+        Ok(self.corrected(model, state, r))
     }
 
     /// Advances `state` by one step; on error `state` (and the rate η) is unchanged. Returns
@@ -441,7 +434,7 @@ impl ModalNewmark {
                 state.u.copy_from_slice(&next.u);
                 state.v.copy_from_slice(&next.v);
                 state.a.copy_from_slice(&next.a);
-                return Ok((it, self.corrected(model, state, r, false)));
+                return Ok((it, self.corrected(model, state, r)));
             }
             if it == self.params.max_iterations {
                 return Err(StepError::NotConverged {
@@ -591,10 +584,8 @@ impl ProjectedCorrection {
     }
 
     fn correct(&self, model: &AeroelasticModel, mut r: Resultants<f64>) -> Resultants<f64> {
-        let n = self.ops.modes;
-        r.normal_force += self.force[n];
-        r.pitching_moment += self.force[n + 1];
-        r.hinge_moment = r.pitching_moment + model.aero.hinge_x * r.normal_force;
+        self.ops
+            .correct_resultants(&self.force, model.aero.hinge_x, &mut r);
         r
     }
 }
