@@ -1,6 +1,7 @@
-//! Mesh + assembly + normal modes of the ATM wing (`cargo bench --bench structure`).
+//! Mesh + assembly + normal modes of the ATM wing, clamped and on a spindle
+//! (`cargo bench --bench structure`).
 
-use aerofin::geometry::fin::FinDefinition;
+use aerofin::geometry::fin::{FinDefinition, MountKind};
 use aerofin::geometry::Fin;
 use aerofin::structure::assembly::StructuralModel;
 use aerofin::structure::modes::NormalModes;
@@ -22,6 +23,26 @@ fn modes_pipeline(c: &mut Criterion) {
             NormalModes::new(&model, 6).expect("modes")
         })
     });
+    for (name, freeplay) in [
+        ("modes ATM 20x44 on a spindle, 6 modes (linear spring)", 0.0),
+        (
+            "modes ATM 20x44 on a spindle, 6 modes (free-play: 5 contact modes + rigid pitch)",
+            0.002,
+        ),
+    ] {
+        let mut d = *atm.definition();
+        d.hinge.x_root = 0.04;
+        d.mount.kind = MountKind::Spindle;
+        d.mount.hinge_stiffness = Some(800.0);
+        d.mount.freeplay = Some(freeplay);
+        let spindle = Fin::new(d).expect("valid fin");
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                let model = StructuralModel::new(&spindle);
+                NormalModes::new(&model, 6).expect("modes")
+            })
+        });
+    }
     let fine = fin(80, 176, 10);
     let mut group = c.benchmark_group("large");
     group.sample_size(10);

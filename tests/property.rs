@@ -267,6 +267,8 @@ fn fin_rule(e: &FinError) -> String {
         FinError::BevelTooLong { key, .. } => format!("fin: {key} < half the smaller chord"),
         FinError::TooThick { .. } => "fin: t/c <= 0.1".into(),
         FinError::ChordwiseTooCoarse { .. } => "fin: chordwise >= chord regions".into(),
+        FinError::SpindleKeyMissing { key } => format!("fin: {key} required by a spindle"),
+        FinError::SpindleKeyWithClamp { key, .. } => format!("fin: {key} only with a spindle"),
         FinError::Parse { .. } => "fin file: JSON syntax, type or unknown key".into(),
     }
 }

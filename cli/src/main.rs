@@ -28,8 +28,11 @@ Angles are in degrees on the command line (the FMU uses rad). A fin definition f
   {\"planform\": {\"root_chord\": 0.1, \"tip_chord\": 0.1, \"span\": 0.22, \"sweep_le\": 30.0},
    \"section\": {\"thickness\": 0.002, \"le_bevel\": 0.015, \"te_bevel\": 0.015},
    \"material\": {\"youngs_modulus\": 73.1e9, \"poisson_ratio\": 0.33, \"density\": 2780.0},
-   \"mesh\": {\"chordwise\": 20, \"spanwise\": 44}, \"modes\": 6, \"hinge\": {\"x_root\": 0.05}}
-Missing keys take these defaults; unknown keys are an error.";
+   \"mesh\": {\"chordwise\": 20, \"spanwise\": 44}, \"modes\": 6, \"hinge\": {\"x_root\": 0.05},
+   \"mount\": {\"kind\": \"clamped\"}}
+Missing keys take these defaults; unknown keys are an error. An all-movable fin:
+   \"mount\": {\"kind\": \"spindle\", \"hinge_stiffness\": 800.0, \"hinge_damping\": 0.0,
+             \"freeplay\": 0.0, \"spindle_inertia\": 0.0}   (docs/mount.md)";
 
 #[derive(Parser)]
 #[command(
@@ -45,10 +48,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Natural frequencies [Hz] and mass [kg] of the clamped fin; optional mode-shape plot.
+    /// Natural frequencies [Hz] and mass [kg] of the fin on its mount; for a spindle also the
+    /// pitch DOF, I_h, I_s, the rigid pitch frequency and the in-gap frequencies; optional
+    /// mode-shape plot.
     #[command(
         allow_negative_numbers = true,
-        after_help = "Examples:\n  aerofin modes --json\n  aerofin modes --fin fin.json --plot modes.png"
+        after_help = "Examples:\n  aerofin modes --json\n  aerofin modes --fin fin.json --plot modes.png\n  aerofin modes --fin spindle_fin.json --basis-error"
     )]
     Modes(steady::ModesArgs),
     /// Steady loads and coefficients, rigid or at the static aeroelastic equilibrium.

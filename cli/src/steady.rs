@@ -6,6 +6,8 @@ use crate::plot::{self, Cell, Field, Figure};
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::coupling::aeroelastic::AeroelasticModel;
 use aerofin::coupling::simulation::{Simulation, SimulationSettings};
+use aerofin::geometry::{Fin, MountKind};
+use aerofin::structure::modes::ModalBasis;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -19,6 +21,10 @@ pub struct ModesArgs {
     /// Also draw the mode shapes (transverse deflection over the planform) as PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Spindle fin: also solve the full-order model in both actuator states (contact and
+    /// in-gap) and compare its frequencies with the modal basis (two more eigensolutions).
+    #[arg(long)]
+    pub basis_error: bool,
 }
 
 #[derive(Serialize)]
@@ -26,16 +32,90 @@ struct ModesReport {
     frequencies_hz: Vec<f64>,
     mass_kg: f64,
     dof: usize,
+    /// "clamped" or "spindle".
+    mount: MountKind,
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    spindle: Option<SpindleReport>,
 }
 
-/// Natural frequencies, mass, and optionally the mode-shape plot.
+/// The spindle's part of `aerofin modes`.
+#[derive(Serialize)]
+struct SpindleReport {
+    /// Index of the pitch DOF θ (the last DOF, 0-based).
+    pitch_dof: usize,
+    /// θ component of each mode [rad per unit modal coordinate].
+    pitch_rad: Vec<f64>,
+    /// I_h: the fin's moment of inertia about the hinge axis (lumped mass) [kg·m²].
+    hinge_inertia_kg_m2: f64,
+    /// I_s: spindle and actuator inertia [kg·m²].
+    spindle_inertia_kg_m2: f64,
+    /// k_θ [N·m/rad], c_θ [N·m·s/rad], g [rad].
+    hinge_stiffness_n_m_per_rad: f64,
+    hinge_damping_n_m_s_per_rad: f64,
+    freeplay_rad: f64,
+    /// √(k_θ/(I_h + I_s))/2π [Hz].
+    rigid_pitch_frequency_hz: f64,
+    /// Whether the basis holds the in-gap rigid pitch (free-play > 0).
+    in_gap_shape: bool,
+    /// Frequencies of the basis in the in-gap state (k_θ inactive) [Hz].
+    in_gap_frequencies_hz: Vec<f64>,
+    /// With `--basis-error`: the full-order frequencies in both states.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    basis_error: Option<BasisErrorReport>,
+}
+
+#[derive(Serialize)]
+struct BasisErrorReport {
+    contact_full_hz: Vec<f64>,
+    in_gap_full_hz: Vec<f64>,
+}
+
+/// Natural frequencies, mass, the spindle's pitch data, and optionally the mode-shape
+/// plot and the basis error.
 pub fn modes(args: &ModesArgs) -> Result<(), String> {
     let fin = args.common.load_fin()?;
     let model = AeroelasticModel::new(&fin, AeroSettings::default()).map_err(|e| e.to_string())?;
+    let s = &model.structure;
+    let spindle = match (s.spindle, s.pitch_dof) {
+        (Some(sp), Some(pitch_dof)) => {
+            let basis_error = if args.basis_error {
+                let e = model.modes.basis_error(s).map_err(|e| e.to_string())?;
+                Some(BasisErrorReport {
+                    contact_full_hz: e.contact_full_hz,
+                    in_gap_full_hz: e.in_gap_full_hz,
+                })
+            } else {
+                None
+            };
+            let inertia = s.hinge_inertia + sp.spindle_inertia;
+            Some(SpindleReport {
+                pitch_dof,
+                pitch_rad: model.modes.pitch.clone(),
+                hinge_inertia_kg_m2: s.hinge_inertia,
+                spindle_inertia_kg_m2: sp.spindle_inertia,
+                hinge_stiffness_n_m_per_rad: sp.hinge_stiffness,
+                hinge_damping_n_m_s_per_rad: sp.hinge_damping,
+                freeplay_rad: sp.freeplay,
+                rigid_pitch_frequency_hz: (sp.hinge_stiffness / inertia).sqrt()
+                    / (2.0 * std::f64::consts::PI),
+                in_gap_shape: model.modes.basis == ModalBasis::ContactModesAndInGapShape,
+                in_gap_frequencies_hz: model.modes.in_gap_frequencies_hz(),
+                basis_error,
+            })
+        }
+        _ if args.basis_error => {
+            return Err(
+                "--basis-error: the fin is clamped (mount.kind = \"clamped\"); its modes are eigenvectors, checked by their residuals".into(),
+            )
+        }
+        _ => None,
+    };
     let report = ModesReport {
         frequencies_hz: model.modes.frequencies_hz(),
-        mass_kg: model.structure.total_mass,
-        dof: model.structure.dof_count(),
+        mass_kg: s.total_mass,
+        dof: s.dof_count(),
+        mount: fin.definition().mount.kind,
+        spindle,
     };
     if let Some(path) = &args.plot {
         plot_modes(path, &model, &report.frequencies_hz)?;
@@ -43,34 +123,84 @@ pub fn modes(args: &ModesArgs) -> Result<(), String> {
     if args.common.json {
         print_json(&report)
     } else {
-        let m = &fin.definition().mesh;
-        let mut s = format!(
-            "fin mass: {:.5} kg   mesh {} x {} ({} DOF)\nmode   frequency [Hz]\n",
-            report.mass_kg, m.chordwise, m.spanwise, report.dof
-        );
+        print(&modes_text(&fin, &report))
+    }
+}
+
+/// The text summary of `aerofin modes`.
+fn modes_text(fin: &Fin, report: &ModesReport) -> String {
+    let m = &fin.definition().mesh;
+    let mut s = format!(
+        "fin mass: {:.5} kg   mesh {} x {} ({} DOF)\n",
+        report.mass_kg, m.chordwise, m.spanwise, report.dof
+    );
+    let Some(sp) = &report.spindle else {
+        s += "mount: clamped\nmode   frequency [Hz]\n";
         for (k, f) in report.frequencies_hz.iter().enumerate() {
             s += &format!("{:>4}   {:>12.3}\n", k + 1, f);
         }
-        print(&s)
+        return s;
+    };
+    s += &format!(
+        "mount: spindle at x_h = {} m   k_theta = {} N m/rad   c_theta = {} N m s/rad   free-play = {} rad\n\
+         I_h = {:.5e} kg m^2 (fin about the hinge axis)   I_s = {:.5e} kg m^2   rigid pitch frequency sqrt(k/(I_h + I_s))/2pi = {:.3} Hz\n\
+         pitch DOF: {} (theta, last)   basis: {}\n",
+        fin.definition().hinge.x_root,
+        sp.hinge_stiffness_n_m_per_rad,
+        sp.hinge_damping_n_m_s_per_rad,
+        sp.freeplay_rad,
+        sp.hinge_inertia_kg_m2,
+        sp.spindle_inertia_kg_m2,
+        sp.rigid_pitch_frequency_hz,
+        sp.pitch_dof,
+        if sp.in_gap_shape {
+            "contact modes + the in-gap rigid pitch (Rayleigh-Ritz)"
+        } else {
+            "contact eigenvectors (no free-play)"
+        }
+    );
+    s += "mode   contact [Hz]   in-gap [Hz]   theta [rad/unit]";
+    if sp.basis_error.is_some() {
+        s += "   full-order contact [Hz]   full-order in-gap [Hz]";
     }
+    s += "\n";
+    for (k, f) in report.frequencies_hz.iter().enumerate() {
+        s += &format!(
+            "{:>4}   {:>12.3}   {:>11.3}   {:>+16.5e}",
+            k + 1,
+            f,
+            sp.in_gap_frequencies_hz[k],
+            sp.pitch_rad[k]
+        );
+        if let Some(e) = &sp.basis_error {
+            s += &format!(
+                "   {:>23.3}   {:>22.3}",
+                e.contact_full_hz[k], e.in_gap_full_hz[k]
+            );
+        }
+        s += "\n";
+    }
+    s
 }
 
 /// One panel per mode: w over the planform (x streamwise, y spanwise), normalised to the
 /// largest |w| of the mode.
 fn plot_modes(path: &std::path::Path, model: &AeroelasticModel, f: &[f64]) -> Result<(), String> {
-    let mesh = &model.structure.mesh;
+    let s = &model.structure;
+    let mesh = &s.mesh;
     let n = model.mode_count();
     let panels: Vec<Figure> = (0..n)
         .map(|k| {
+            let phi = model.modes.shape(k);
             let w_max = (0..mesh.node_count())
-                .map(|i| model.mode_w(i, k).abs())
+                .map(|i| s.node_w(i, phi).abs())
                 .fold(0.0, f64::max)
                 .max(f64::MIN_POSITIVE);
             let mut cells = Vec::with_capacity(mesh.element_count());
             for j in 0..mesh.n_s {
                 for i in 0..mesh.n_c {
                     let nodes = mesh.element_nodes(i, j);
-                    let w = nodes.iter().map(|&a| model.mode_w(a, k)).sum::<f64>() / 4.0;
+                    let w = nodes.iter().map(|&a| s.node_w(a, phi)).sum::<f64>() / 4.0;
                     cells.push(Cell {
                         polygon: nodes.iter().map(|&a| (mesh.x[a], mesh.y[a])).collect(),
                         value: w / w_max,
@@ -93,7 +223,14 @@ fn plot_modes(path: &std::path::Path, model: &AeroelasticModel, f: &[f64]) -> Re
     plot::draw(
         path,
         (400 * cols as u32, 380 * rows as u32),
-        "Normal modes of the clamped fin (w normalised; blue -1, red +1)",
+        &format!(
+            "Modes of the {} fin (w normalised; blue -1, red +1)",
+            if s.pitch_dof.is_some() {
+                "spindle-mounted"
+            } else {
+                "clamped"
+            }
+        ),
         (rows, cols),
         &panels,
     )

@@ -513,6 +513,95 @@ fn envelope_json_csv_plot_quiet_when_piped() {
     check_png(&png, (1000, 500));
 }
 
+/// `aerofin modes` on a spindle (ATM planform, 10 × 22, hinge at 40 % root chord,
+/// k_θ = 800 N·m/rad, 2 mrad free-play, I_s = 1e−4 kg·m²): the pitch DOF is the last, each
+/// mode has its θ component, the rigid pitch frequency is √(k_θ/(I_h + I_s))/2π, the
+/// basis holds the in-gap shape (in-gap frequency 0), and `--basis-error` gives the
+/// full-order frequencies: the first five contact ones equal the basis's, the in-gap ones
+/// within 0.5 %. The clamped JSON keeps its keys and says `"mount": "clamped"`.
+#[test]
+fn modes_on_a_spindle_report_the_pitch_dof() {
+    let s = Scratch::new("modes-spindle");
+    let fin = s.path("spindle.json");
+    std::fs::write(
+        &fin,
+        r#"{"mesh": {"chordwise": 10, "spanwise": 22}, "hinge": {"x_root": 0.04},
+            "mount": {"kind": "spindle", "hinge_stiffness": 800.0, "freeplay": 0.002,
+                      "spindle_inertia": 1e-4}}"#,
+    )
+    .unwrap();
+    let fin = fin.to_str().unwrap();
+    let v = json(&["modes", "--fin", fin, "--json", "--basis-error"]);
+    has_keys(
+        &v,
+        &[
+            "frequencies_hz",
+            "mass_kg",
+            "dof",
+            "mount",
+            "pitch_dof",
+            "pitch_rad",
+            "hinge_inertia_kg_m2",
+            "spindle_inertia_kg_m2",
+            "rigid_pitch_frequency_hz",
+            "in_gap_shape",
+            "in_gap_frequencies_hz",
+            "basis_error",
+        ],
+    );
+    assert_eq!(v["mount"], "spindle");
+    assert_eq!(
+        v["pitch_dof"].as_u64(),
+        Some(v["dof"].as_u64().unwrap() - 1)
+    );
+    assert_eq!(v["in_gap_shape"], true);
+    let floats = |v: &Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let pitch = floats(&v["pitch_rad"]);
+    assert_eq!(pitch.len(), 6);
+    assert!(
+        pitch.iter().all(|p| p.is_finite() && *p != 0.0),
+        "{pitch:?}"
+    );
+    let i_h = v["hinge_inertia_kg_m2"].as_f64().unwrap();
+    let f_pitch = (800.0 / (i_h + 1e-4)).sqrt() / (2.0 * std::f64::consts::PI);
+    let reported = v["rigid_pitch_frequency_hz"].as_f64().unwrap();
+    eprintln!("I_h = {i_h:.6e} kg m^2, rigid pitch {reported:.3} Hz");
+    assert!((reported - f_pitch).abs() < 1e-9 * f_pitch);
+    assert!((i_h - 7.685e-4).abs() < 1e-6, "{i_h}");
+    let f = floats(&v["frequencies_hz"]);
+    let in_gap = floats(&v["in_gap_frequencies_hz"]);
+    let contact_full = floats(&v["basis_error"]["contact_full_hz"]);
+    let in_gap_full = floats(&v["basis_error"]["in_gap_full_hz"]);
+    assert!(
+        in_gap[0] < 1e-2 && in_gap_full[0] < 1e-2,
+        "{in_gap:?} {in_gap_full:?}"
+    );
+    for k in 0..5 {
+        assert!((f[k] - contact_full[k]).abs() < 1e-9 * f[k], "contact {k}");
+    }
+    for k in 1..5 {
+        let err = (in_gap[k] - in_gap_full[k]) / in_gap_full[k];
+        assert!((0.0..5e-3).contains(&err), "in-gap mode {}: {err}", k + 1);
+    }
+    let clamped = json(&["modes", "--fin", s.fin().to_str().unwrap(), "--json"]);
+    assert_eq!(clamped["mount"], "clamped");
+    assert!(clamped.get("pitch_dof").is_none(), "{clamped}");
+    assert_eq!(clamped["mass_kg"], v["mass_kg"]);
+    let text = ok(&["modes", "--fin", fin]);
+    assert!(
+        text.contains("mount: spindle") && text.contains("rigid pitch frequency"),
+        "{text}"
+    );
+    let e = fails(&["modes", "--fin", s.fin().to_str().unwrap(), "--basis-error"]);
+    assert!(e.contains("--basis-error") && e.contains("clamped"), "{e}");
+}
+
 #[test]
 fn bad_fin_files_name_the_problem() {
     let s = Scratch::new("badfin");
@@ -535,6 +624,24 @@ fn bad_fin_files_name_the_problem() {
         "0",
     ]);
     assert!(e.contains("material.poisson_ratio"), "{e}");
+
+    let mount = s.path("mount.json");
+    std::fs::write(
+        &mount,
+        r#"{"mount": {"kind": "spindle", "freeplay": 0.01}}"#,
+    )
+    .unwrap();
+    let e = fails(&["modes", "--fin", mount.to_str().unwrap()]);
+    assert!(
+        e.contains("mount.hinge_stiffness") && e.contains("required"),
+        "{e}"
+    );
+    std::fs::write(&mount, r#"{"mount": {"hinge_stiffness": 800}}"#).unwrap();
+    let e = fails(&["modes", "--fin", mount.to_str().unwrap()]);
+    assert!(
+        e.contains("mount.hinge_stiffness") && e.contains("clamped"),
+        "{e}"
+    );
 
     let syntax = s.path("syntax.json");
     std::fs::write(&syntax, "{\"modes\": 6,\n").unwrap();

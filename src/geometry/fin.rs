@@ -1,5 +1,6 @@
-//! The fin definition: planform, section, material, mesh density, retained modes and hinge
-//! line (`shared/spec/fmu.md`, "The fin definition file"; physics.md §2).
+//! The fin definition: planform, section, material, mesh density, retained modes, hinge
+//! line and root mount (`shared/spec/fmu.md`, "The fin definition file"; physics.md §2;
+//! `docs/mount.md` for the mount).
 //!
 //! The JSON file keeps lengths in metres and angles in degrees. Every value is validated
 //! when a [`Fin`] is built, and a violation is reported as a [`FinError`] that names the
@@ -19,6 +20,9 @@ pub const MAX_SPANWISE: usize = 400;
 pub const MAX_THICKNESS_RATIO: f64 = 0.10;
 /// Largest leading-edge sweep magnitude, degrees (open bound).
 pub const MAX_SWEEP_DEG: f64 = 80.0;
+/// Largest free-play half-width accepted \[rad\] (5.7°; control-surface free-play limits
+/// are a few hundredths of a degree to about a degree, MIL-A-8870C §3.1.1).
+pub const MAX_FREEPLAY_RAD: f64 = 0.1;
 
 /// Planform of the trapezoidal fin. Lengths in m, sweep in degrees.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -77,6 +81,54 @@ pub struct Hinge {
     pub x_root: f64,
 }
 
+/// How the root chord is held (`shared/spec/mount.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MountKind {
+    /// The root chord is fully clamped (w = θ_x = θ_y = 0): the default.
+    #[default]
+    Clamped,
+    /// The root chord is attached to a rigid root rib that pitches about the hinge axis
+    /// (`hinge.x_root`), held by the actuator: an all-movable fin.
+    Spindle,
+}
+
+/// The `mount` section as read from JSON. The four spindle keys are optional (`None`:
+/// not given) and belong to `kind = "spindle"` only; [`Fin::spindle`] applies their
+/// defaults.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Mount {
+    pub kind: MountKind,
+    /// Actuator (hinge) stiffness k_θ \[N·m/rad\]; required for a spindle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hinge_stiffness: Option<f64>,
+    /// Viscous hinge damping c_θ \[N·m·s/rad\]; default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hinge_damping: Option<f64>,
+    /// Free-play half-width g \[rad\]; default 0 (the linear spring).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub freeplay: Option<f64>,
+    /// Spindle and actuator inertia I_s about the hinge axis \[kg·m²\]; default 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spindle_inertia: Option<f64>,
+}
+
+/// A validated spindle mount with the defaults applied (`shared/spec/mount.md`): the
+/// actuator moment on the fin is M_act = −k_θ D(θ − δ) − c_θ θ̇, D the dead zone of
+/// half-width g.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spindle {
+    /// Actuator stiffness k_θ \[N·m/rad\] (> 0).
+    pub hinge_stiffness: f64,
+    /// Viscous hinge damping c_θ \[N·m·s/rad\] (≥ 0).
+    pub hinge_damping: f64,
+    /// Free-play half-width g \[rad\] (0 ≤ g ≤ [`MAX_FREEPLAY_RAD`]).
+    pub freeplay: f64,
+    /// Spindle and actuator inertia I_s about the hinge axis \[kg·m²\] (≥ 0).
+    pub spindle_inertia: f64,
+}
+
 /// The raw fin definition as read from JSON. Use [`Fin::new`] to validate it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -88,6 +140,8 @@ pub struct FinDefinition {
     /// Number of retained normal modes.
     pub modes: usize,
     pub hinge: Hinge,
+    /// Root mount (default clamped).
+    pub mount: Mount,
 }
 
 impl Default for Planform {
@@ -141,6 +195,7 @@ impl Default for FinDefinition {
             mesh: MeshDensity::default(),
             modes: 6,
             hinge: Hinge::default(),
+            mount: Mount::default(),
         }
     }
 }
@@ -171,6 +226,10 @@ pub enum FinError {
     },
     /// Too few chordwise elements to place a node line on each bevel break line.
     ChordwiseTooCoarse { chordwise: usize, required: usize },
+    /// A key that `mount.kind = "spindle"` requires is missing.
+    SpindleKeyMissing { key: &'static str },
+    /// A spindle key was given with `mount.kind = "clamped"`.
+    SpindleKeyWithClamp { key: &'static str, value: f64 },
     /// The JSON text could not be parsed (syntax, wrong type or unknown key); `line`/`column`
     /// locate it. The message itself is in [`FinFileError`].
     Parse { line: usize, column: usize },
@@ -196,6 +255,14 @@ impl fmt::Display for FinError {
             FinError::ChordwiseTooCoarse { chordwise, required } => write!(
                 f,
                 "fin definition: `mesh.chordwise` = {chordwise} cannot put node lines on both bevel break lines; at least {required} elements are needed"
+            ),
+            FinError::SpindleKeyMissing { key } => write!(
+                f,
+                "fin definition: `{key}` is required with `mount.kind` = \"spindle\" (it sets the fin's pitch frequency; it has no default)"
+            ),
+            FinError::SpindleKeyWithClamp { key, value } => write!(
+                f,
+                "fin definition: `{key}` = {value} belongs to `mount.kind` = \"spindle\"; a clamped fin takes no other mount key"
             ),
             FinError::Parse { line, column } => {
                 write!(f, "fin definition: invalid JSON at line {line}, column {column}")
@@ -355,6 +422,7 @@ impl Fin {
             (0.0, false),
             (p.root_chord, false),
         )?;
+        validate_mount(&def.mount)?;
         Ok(Self { def })
     }
 
@@ -378,6 +446,20 @@ impl Fin {
     /// The validated definition.
     pub fn definition(&self) -> &FinDefinition {
         &self.def
+    }
+
+    /// The spindle mount with its defaults applied, `None` for a clamped fin.
+    pub fn spindle(&self) -> Option<Spindle> {
+        let m = &self.def.mount;
+        match (m.kind, m.hinge_stiffness) {
+            (MountKind::Spindle, Some(hinge_stiffness)) => Some(Spindle {
+                hinge_stiffness,
+                hinge_damping: m.hinge_damping.unwrap_or(0.0),
+                freeplay: m.freeplay.unwrap_or(0.0),
+                spindle_inertia: m.spindle_inertia.unwrap_or(0.0),
+            }),
+            _ => None,
+        }
     }
 
     /// Chord at spanwise station y \[m\].
@@ -405,6 +487,43 @@ impl Fin {
         2.0 / 3.0 * p.root_chord * (1.0 + l + l * l) / (1.0 + l)
     }
 
+    /// Moment of inertia of the fin about the hinge axis (parallel to y through
+    /// x = x_h on the root), in closed form \[kg·m²\]:
+    ///
+    /// I_h = ρ ∫₀ᵇ g(y) dy,  g(y) = ∫₀^c(y) [t(s) (a + s)² + t(s)³/12] ds,  a(y) = x_LE(y) − x_h,
+    ///
+    /// s the chordwise distance from the leading edge and t(s) the section: t s/l_LE on the
+    /// leading-edge bevel, t on the flat, t (c − s)/l_TE on the trailing-edge bevel. With the
+    /// thickness moments m_k = ∫ t(s) s^k ds,
+    ///
+    /// * m₀ = t (c − (l_LE + l_TE)/2),
+    /// * m₁ = t [l_LE²/3 + ((c − l_TE)² − l_LE²)/2 + c l_TE/2 − l_TE²/3],
+    /// * m₂ = t [l_LE³/4 + ((c − l_TE)³ − l_LE³)/3 + c² l_TE/2 − 2c l_TE²/3 + l_TE³/4],
+    /// * ∫ t³/12 ds = t³ [(l_LE + l_TE)/48 + (c − l_LE − l_TE)/12] (rotary inertia of the
+    ///   section, ~t²/(12 (x − x_h)²) of the total: 10⁻⁴ for the ATM wing),
+    ///
+    /// g = a² m₀ + 2a m₁ + m₂ + ∫ t³/12 ds is a cubic in y (a and c are linear in y), so
+    /// Simpson's rule ∫₀ᵇ g dy = (b/6)[g(0) + 4 g(b/2) + g(b)] is exact.
+    pub fn hinge_inertia(&self) -> f64 {
+        let d = &self.def;
+        let (t, ll, lt) = (d.section.thickness, d.section.le_bevel, d.section.te_bevel);
+        let g = |y: f64| {
+            let c = self.chord_at(y);
+            let a = self.leading_edge_at(y) - d.hinge.x_root;
+            let f = c - lt;
+            let m0 = t * (c - 0.5 * (ll + lt));
+            let m1 = t * (ll * ll / 3.0 + 0.5 * (f * f - ll * ll) + 0.5 * c * lt - lt * lt / 3.0);
+            let m2 = t
+                * (0.25 * ll.powi(3) + (f.powi(3) - ll.powi(3)) / 3.0 + 0.5 * c * c * lt
+                    - 2.0 / 3.0 * c * lt * lt
+                    + 0.25 * lt.powi(3));
+            let rotary = t.powi(3) * ((ll + lt) / 48.0 + (c - ll - lt) / 12.0);
+            a * a * m0 + 2.0 * a * m1 + m2 + rotary
+        };
+        let b = d.planform.span;
+        d.material.density * b / 6.0 * (g(0.0) + 4.0 * g(0.5 * b) + g(b))
+    }
+
     /// Element counts (leading-edge bevel, flat, trailing-edge bevel) along the chord.
     ///
     /// The chordwise elements are shared among the three regions in proportion to their
@@ -412,6 +531,41 @@ impl Fin {
     /// region of non-zero length), so the bevel break lines always lie on node lines.
     pub fn chordwise_split(&self) -> [usize; 3] {
         split_elements(self.def.mesh.chordwise, chord_regions(&self.def))
+    }
+}
+
+/// The mount rules: a clamp takes no spindle key; a spindle needs `hinge_stiffness`
+/// (finite, > 0) and accepts `hinge_damping` ≥ 0, `freeplay` in [0, [`MAX_FREEPLAY_RAD`]] and
+/// `spindle_inertia` ≥ 0 (all finite).
+fn validate_mount(m: &Mount) -> Result<(), FinError> {
+    let keys = [
+        ("mount.hinge_stiffness", m.hinge_stiffness),
+        ("mount.hinge_damping", m.hinge_damping),
+        ("mount.freeplay", m.freeplay),
+        ("mount.spindle_inertia", m.spindle_inertia),
+    ];
+    match m.kind {
+        MountKind::Clamped => match keys.iter().find(|(_, v)| v.is_some()) {
+            Some(&(key, Some(value))) => Err(FinError::SpindleKeyWithClamp { key, value }),
+            _ => Ok(()),
+        },
+        MountKind::Spindle => {
+            let stiffness = m.hinge_stiffness.ok_or(FinError::SpindleKeyMissing {
+                key: "mount.hinge_stiffness",
+            })?;
+            open_positive("mount.hinge_stiffness", stiffness)?;
+            let unbounded = (f64::INFINITY, true);
+            if let Some(c) = m.hinge_damping {
+                in_range("mount.hinge_damping", c, (0.0, false), unbounded)?;
+            }
+            if let Some(g) = m.freeplay {
+                in_range("mount.freeplay", g, (0.0, false), (MAX_FREEPLAY_RAD, false))?;
+            }
+            if let Some(i) = m.spindle_inertia {
+                in_range("mount.spindle_inertia", i, (0.0, false), unbounded)?;
+            }
+            Ok(())
+        }
     }
 }
 
@@ -496,7 +650,10 @@ mod tests {
 
     fn key_of(e: FinError) -> &'static str {
         match e {
-            FinError::OutOfRange { key, .. } | FinError::BevelTooLong { key, .. } => key,
+            FinError::OutOfRange { key, .. }
+            | FinError::BevelTooLong { key, .. }
+            | FinError::SpindleKeyMissing { key }
+            | FinError::SpindleKeyWithClamp { key, .. } => key,
             FinError::TooThick { .. } => "section.thickness",
             FinError::ChordwiseTooCoarse { .. } => "mesh.chordwise",
             FinError::Parse { .. } => "<json>",
@@ -572,11 +729,233 @@ mod tests {
             ("modes", Box::new(|d| d.modes = MAX_MODES + 1)),
             ("hinge.x_root", Box::new(|d| d.hinge.x_root = 0.2)),
             ("hinge.x_root", Box::new(|d| d.hinge.x_root = f64::NAN)),
+            (
+                "mount.hinge_stiffness",
+                Box::new(|d| d.mount.kind = MountKind::Spindle),
+            ),
+            (
+                "mount.hinge_stiffness",
+                Box::new(|d| d.mount.hinge_stiffness = Some(800.0)),
+            ),
+            (
+                "mount.hinge_damping",
+                Box::new(|d| d.mount.hinge_damping = Some(0.0)),
+            ),
+            ("mount.freeplay", Box::new(|d| d.mount.freeplay = Some(0.0))),
+            (
+                "mount.spindle_inertia",
+                Box::new(|d| d.mount.spindle_inertia = Some(f64::NAN)),
+            ),
+            ("mount.hinge_stiffness", Box::new(|d| spindle(d, 0.0))),
+            ("mount.hinge_stiffness", Box::new(|d| spindle(d, -800.0))),
+            (
+                "mount.hinge_stiffness",
+                Box::new(|d| spindle(d, f64::INFINITY)),
+            ),
+            (
+                "mount.hinge_damping",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.hinge_damping = Some(-1e-3);
+                }),
+            ),
+            (
+                "mount.hinge_damping",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.hinge_damping = Some(f64::NAN);
+                }),
+            ),
+            (
+                "mount.freeplay",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.freeplay = Some(-1e-4);
+                }),
+            ),
+            (
+                "mount.freeplay",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.freeplay = Some(MAX_FREEPLAY_RAD * (1.0 + 1e-12));
+                }),
+            ),
+            (
+                "mount.spindle_inertia",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.spindle_inertia = Some(-1e-6);
+                }),
+            ),
+            (
+                "mount.spindle_inertia",
+                Box::new(|d| {
+                    spindle(d, 800.0);
+                    d.mount.spindle_inertia = Some(f64::INFINITY);
+                }),
+            ),
         ];
         for (key, f) in cases {
             let err = with(|d| f(d)).expect_err(key);
             assert_eq!(key_of(err), key, "{err}");
             assert!(err.to_string().contains(key), "{err}");
+        }
+    }
+
+    fn spindle(d: &mut FinDefinition, hinge_stiffness: f64) {
+        d.mount.kind = MountKind::Spindle;
+        d.mount.hinge_stiffness = Some(hinge_stiffness);
+    }
+
+    #[test]
+    fn mount_limits_are_inclusive_where_stated() {
+        let fin = with(|d| {
+            spindle(d, 1e-9);
+            d.mount.hinge_damping = Some(0.0);
+            d.mount.freeplay = Some(MAX_FREEPLAY_RAD);
+            d.mount.spindle_inertia = Some(0.0);
+        })
+        .unwrap();
+        assert_eq!(
+            fin.spindle(),
+            Some(Spindle {
+                hinge_stiffness: 1e-9,
+                hinge_damping: 0.0,
+                freeplay: MAX_FREEPLAY_RAD,
+                spindle_inertia: 0.0,
+            })
+        );
+        assert_eq!(Fin::default().spindle(), None);
+    }
+
+    #[test]
+    fn mount_json_defaults_errors_and_round_trip() {
+        // The example of shared/spec/fmu.md.
+        let fin = Fin::from_json(
+            r#"{"hinge": {"x_root": 0.05},
+                "mount": {"kind": "spindle", "hinge_stiffness": 800.0, "hinge_damping": 0.0,
+                          "freeplay": 0.0, "spindle_inertia": 0.0}}"#,
+        )
+        .unwrap();
+        assert_eq!(fin.spindle().unwrap().hinge_stiffness, 800.0);
+        // Missing spindle keys take their defaults (0); the round trip keeps what was given.
+        let fin = Fin::from_json(
+            r#"{"mount": {"kind": "spindle", "hinge_stiffness": 50.0, "freeplay": 0.002}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            fin.spindle(),
+            Some(Spindle {
+                hinge_stiffness: 50.0,
+                hinge_damping: 0.0,
+                freeplay: 0.002,
+                spindle_inertia: 0.0,
+            })
+        );
+        let json = fin.to_json();
+        assert!(!json.contains("hinge_damping"), "{json}");
+        assert_eq!(Fin::from_json(&json).unwrap(), fin);
+        // A clamped fin writes its mount as {"kind": "clamped"} and reads it back.
+        let json = Fin::default().to_json();
+        assert!(json.contains("\"kind\": \"clamped\""), "{json}");
+        assert_eq!(Fin::from_json(&json).unwrap(), Fin::default());
+        assert_eq!(Fin::from_json(r#"{"mount": {}}"#).unwrap(), Fin::default());
+        let err = Fin::from_json(r#"{"mount": {"kind": "spindle"}}"#).unwrap_err();
+        assert_eq!(
+            err.error,
+            FinError::SpindleKeyMissing {
+                key: "mount.hinge_stiffness"
+            }
+        );
+        assert!(err.to_string().contains("required"), "{err}");
+        let err = Fin::from_json(r#"{"mount": {"freeplay": 0.01}}"#).unwrap_err();
+        assert_eq!(
+            err.error,
+            FinError::SpindleKeyWithClamp {
+                key: "mount.freeplay",
+                value: 0.01
+            }
+        );
+        assert!(err.to_string().contains("clamped"), "{err}");
+        for bad in [
+            r#"{"mount": {"kind": "hinged"}}"#,
+            r#"{"mount": {"kind": "spindle", "hinge_stiffness": 1.0, "backlash": 0.1}}"#,
+            r#"{"mount": {"kind": "spindle", "hinge_stiffness": "stiff"}}"#,
+        ] {
+            let err = Fin::from_json(bad).unwrap_err();
+            assert!(matches!(err.error, FinError::Parse { .. }), "{bad}: {err}");
+        }
+        let err = Fin::from_json(
+            r#"{"mount": {"kind": "spindle", "hinge_stiffness": 800.0, "freeplay": 0.2}}"#,
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().contains("`mount.freeplay` = 0.2") && err.to_string().contains("0.1]"),
+            "{err}"
+        );
+    }
+
+    /// The closed form of [`Fin::hinge_inertia`] against direct quadrature of
+    /// ρ ∫∫ (t (x − x_h)² + t³/12) dx dy: composite Simpson in s on each region of the
+    /// section (the integrand is a cubic there: exact) and 5-point Gauss–Legendre in y, for
+    /// the ATM wing and a tapered, swept fin with unequal bevels and the hinge aft.
+    #[test]
+    fn hinge_inertia_closed_form_matches_quadrature() {
+        let quadrature = |fin: &Fin| {
+            let d = fin.definition();
+            let (t, ll, lt) = (d.section.thickness, d.section.le_bevel, d.section.te_bevel);
+            let b = d.planform.span;
+            let gl = [
+                (0.0, 128.0 / 225.0),
+                (-0.538_469_310_105_683, 0.478_628_670_499_366_5),
+                (0.538_469_310_105_683, 0.478_628_670_499_366_5),
+                (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+                (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+            ];
+            let mut total = 0.0;
+            for (xi, w) in gl {
+                let y = 0.5 * b * (1.0 + xi);
+                let c = fin.chord_at(y);
+                let x0 = fin.leading_edge_at(y);
+                let thickness = |s: f64| {
+                    if s < ll {
+                        t * s / ll
+                    } else if s > c - lt {
+                        t * (c - s) / lt
+                    } else {
+                        t
+                    }
+                };
+                let integrand = |s: f64| {
+                    let th = thickness(s);
+                    th * (x0 + s - d.hinge.x_root).powi(2) + th.powi(3) / 12.0
+                };
+                let mut strip = 0.0;
+                for (lo, hi) in [(0.0, ll), (ll, c - lt), (c - lt, c)] {
+                    let h = hi - lo;
+                    // Midpoints stay inside the region (no kink at the ends).
+                    strip += h / 6.0
+                        * (integrand(lo + 1e-15 * h)
+                            + 4.0 * integrand(0.5 * (lo + hi))
+                            + integrand(hi - 1e-15 * h));
+                }
+                total += 0.5 * b * w * strip;
+            }
+            d.material.density * total
+        };
+        let atm = Fin::default();
+        let other = with(|d| {
+            d.planform.tip_chord = 0.06;
+            d.planform.sweep_le = 45.0;
+            d.section.le_bevel = 0.02;
+            d.section.te_bevel = 0.01;
+            d.hinge.x_root = 0.07;
+        })
+        .unwrap();
+        for fin in [atm, other] {
+            let (exact, quad) = (fin.hinge_inertia(), quadrature(&fin));
+            eprintln!("I_h closed form {exact:.9e} kg m^2, quadrature {quad:.9e}");
+            assert!((exact - quad).abs() < 1e-12 * exact, "{exact} vs {quad}");
         }
     }
 

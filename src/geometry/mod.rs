@@ -3,5 +3,5 @@
 pub mod fin;
 pub mod mesh;
 
-pub use fin::{Fin, FinError};
+pub use fin::{Fin, FinError, MountKind, Spindle};
 pub use mesh::Mesh;

@@ -44,7 +44,7 @@ use crate::coupling::simulation::{
 use crate::fmi::state::{Reader, StateFormatError, Writer};
 use crate::fmi::variables::{DefaultExperiment, ModelInfo, Start};
 use crate::fmi::{CoSimModel, Experiment, LogCategory, Logger, ModelError, ValueReference};
-use crate::geometry::fin::{FinDefinition, Hinge, Material, MeshDensity, Planform, Section};
+use crate::geometry::fin::{FinDefinition, Hinge, Material, MeshDensity, Mount, Planform, Section};
 use crate::geometry::Fin;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -194,6 +194,8 @@ impl FinModel {
             hinge: Hinge {
                 x_root: self.real(vr::HINGE_X_ROOT),
             },
+            // The FMU's parameters describe a clamped fin.
+            mount: Mount::default(),
         };
         Fin::new(def).map_err(|e| ModelError::error(e.to_string()))
     }

@@ -1,36 +1,103 @@
-//! Normal modes of the clamped fin: K φ = ω² M φ for the lowest n modes, mass-normalised
-//! (φᵀ M φ = 1), physics.md §3.
+//! Normal modes of the fin on its mount: K φ = ω² M φ for the lowest n modes,
+//! mass-normalised (φᵀ M φ = 1), physics.md §3; for the spindle a basis that represents the
+//! actuator's in-gap and contact states (`shared/spec/mount.md`).
 //!
-//! With the diagonal lumped mass, the problem is the standard symmetric one
-//! A v = ω² v, A = M^−½ K M^−½, v = M^½ φ. Its lowest eigenvalues are the largest of
-//! A⁻¹ = M^½ K⁻¹ M^½, found by shift-invert Lanczos ([`super::lanczos`]) with one sparse
-//! Cholesky factorisation of K ([`super::sparse`]): O(nnz(L)) per iteration, no dense
-//! decomposition of the full matrices. Every returned mode is checked by its residual
-//! ‖K φ − ω² M φ‖ / ‖K φ‖.
+//! **Eigenvectors.** With the diagonal lumped mass, (K + σ M) φ = (ω² + σ) M φ is the
+//! standard symmetric problem A v = (ω² + σ) v, A = M^−½ (K + σ M) M^−½, v = M^½ φ. Its
+//! lowest eigenvalues are the largest of A⁻¹, found by shift-invert Lanczos
+//! ([`super::lanczos`]) with one sparse Cholesky factorisation of K + σ M
+//! ([`super::sparse`]): O(nnz(L)) per iteration, no dense decomposition of the full
+//! matrices. σ = 0 except for the singular in-gap stiffness of the spindle (the reference of
+//! [`NormalModes::basis_error`]). Every eigenvector is checked by its residual
+//! ‖K φ − ω² M φ‖ / ‖K φ‖ (with K + σ M and ω² + σ where shifted).
+//!
+//! **Which modes.** Clamped: the lowest n of (K, M). Spindle without free-play (g = 0, the
+//! linear spring): the lowest n of (K_contact, M), K_contact = K + k_θ e_θ e_θᵀ. Spindle with
+//! free-play: the actuator is a dead zone, so the basis must carry both the contact state
+//! and the in-gap state (k_θ inactive, where the fin pitches freely). It is the lowest n − 1
+//! contact modes plus the in-gap zero-energy shape, the rigid pitch r of the whole fin about
+//! the hinge axis (which is also the static shape of a unit hinge rotation,
+//! K_contact⁻¹ k_θ e_θ = r), made M-orthonormal to them (Gram–Schmidt, twice) and combined by
+//! Rayleigh–Ritz in the contact state (Bathe, *Finite Element Procedures*, 2nd ed., §10.3.2
+//! and §11.6): the n vectors Ψ are M-orthonormal with Ψᵀ K_contact Ψ = diag(ω²), and in the
+//! in-gap state Ψᵀ K Ψ = diag(ω²) − k_θ p pᵀ, p_k = Ψ_k,θ the θ components
+//! ([`NormalModes::pitch`], [`NormalModes::modal_stiffness`]). The in-gap rigid pitch lies in
+//! the span, so its zero frequency is exact; the Ritz vectors are not eigenvectors of either
+//! state, so their residuals are reported, not checked, and the basis is judged by its
+//! frequencies against the full-order model in both states ([`NormalModes::basis_error`];
+//! the numbers are in `docs/mount.md`). The alternative, Karpel's fictitious masses (Karpel
+//! & Newman, J. Aircraft 12(10), 1975; Karpel & Wieseman, J. Aircraft 31(5), 1994), needs
+//! a tuned fictitious inertia on θ and leaves the in-gap zero frequency approximate; the
+//! rigid pitch added here represents it exactly at no tuning.
 //!
 //! **Sign convention**: each shape is scaled so that the transverse displacement w at the
 //! tip leading-edge node is positive; where it is negligible there (|w| < 10⁻³ of the
-//! largest tip |w|), the tip node with the largest |w| is made positive.
+//! largest tip |w|), the tip node with the largest |w| is made positive. For a mode
+//! dominated by the rigid pitch, w_tipLE = −(x_tipLE − x_h) θ > 0 makes θ negative (nose down)
+//! when the tip leading edge lies aft of the hinge axis (the swept ATM wing) and positive
+//! when it lies ahead.
 
 use super::assembly::StructuralModel;
-use super::lanczos::{largest_eigenpairs, norm, LanczosError, LanczosParams};
-use super::sparse::{FactorError, SpdFactor};
+use super::lanczos::{dot, largest_eigenpairs, norm, LanczosError, LanczosParams};
+use super::sparse::{FactorError, SpdFactor, SymmetricMatrix};
+use std::borrow::Cow;
+use std::f64::consts::PI;
 use std::fmt;
 
-/// Largest accepted relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of a returned mode.
+/// Largest accepted relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of a returned eigenvector.
 pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-6;
 
-/// Mass-normalised normal modes.
+/// Smallest M-norm of the in-gap shape left after removing its projection on the contact
+/// modes, relative to its own: below it the contact modes already hold the shape to within
+/// rounding and it adds no independent vector to the basis.
+pub const IN_GAP_SHAPE_INDEPENDENCE: f64 = 1e-10;
+
+/// Multiple of ε |K| |φ| (the residual that rounding alone leaves) up to which a spindle
+/// mode passes the residual check when that floor lies above [`MODE_RESIDUAL_TOLERANCE`].
+pub const ROUNDING_FLOOR_FACTOR: f64 = 64.0;
+
+/// What the vectors of a modal basis are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModalBasis {
+    /// Eigenvectors: of (K, M) for the clamped fin, of (K_contact, M) for the spindle
+    /// without free-play. Each passed the residual check.
+    Eigenvectors,
+    /// Spindle with free-play: the lowest n − 1 contact eigenvectors (residual-checked) and
+    /// the in-gap rigid pitch, combined by Rayleigh–Ritz in the contact state.
+    ContactModesAndInGapShape,
+}
+
+/// State of the free-play actuator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HingeState {
+    /// |θ − δ| ≥ g: the actuator spring k_θ acts.
+    Contact,
+    /// |θ − δ| < g: inside the free-play, no actuator stiffness.
+    InGap,
+}
+
+/// Mass-normalised modal basis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NormalModes {
-    /// Circular natural frequencies ω_k [rad/s], ascending.
+    /// Circular frequencies ω_k [rad/s], ascending: natural frequencies of the clamped fin,
+    /// contact-state natural (or, for [`ModalBasis::ContactModesAndInGapShape`], Ritz)
+    /// frequencies of the spindle.
     pub omega: Vec<f64>,
-    /// Mode shapes on the free DOF, column-major `dof × modes` (φ_k = `shapes[k·dof..]`).
+    /// Shapes on the DOF, column-major `dof × modes` (φ_k = `shapes[k·dof..]`).
     pub shapes: Vec<f64>,
-    /// Free DOF count.
+    /// DOF count (the pitch DOF included).
     pub dof: usize,
-    /// Relative residual of each mode.
+    /// Relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of each vector, K the contact stiffness for
+    /// the spindle (≤ [`MODE_RESIDUAL_TOLERANCE`] for eigenvectors; reported, not checked,
+    /// for the Ritz vectors of [`ModalBasis::ContactModesAndInGapShape`]).
     pub residuals: Vec<f64>,
+    /// What the vectors are.
+    pub basis: ModalBasis,
+    /// θ component p_k of each vector \[rad per unit modal coordinate\]; empty for the
+    /// clamped fin.
+    pub pitch: Vec<f64>,
+    /// Actuator stiffness k_θ \[N·m/rad\] the basis was built with (0 for the clamped fin).
+    pub hinge_stiffness: f64,
 }
 
 /// Why the modes could not be computed.
@@ -42,6 +109,12 @@ pub enum ModesError {
     Residual {
         mode: usize,
         residual: f64,
+        tolerance: f64,
+    },
+    /// The in-gap shape is (to rounding) a combination of the contact modes: the relative
+    /// M-norm of what is left of it after the projection.
+    DependentInGapShape {
+        remainder: f64,
         tolerance: f64,
     },
 }
@@ -60,62 +133,84 @@ impl fmt::Display for ModesError {
                 "normal modes: mode {} has relative residual {residual:.3e} > {tolerance:.1e}",
                 mode + 1
             ),
+            ModesError::DependentInGapShape {
+                remainder,
+                tolerance,
+            } => write!(
+                f,
+                "normal modes: the rigid pitch is within {remainder:.1e} < {tolerance:.0e} of the contact modes (mount.hinge_stiffness too small for the plate): it adds no vector to the free-play basis"
+            ),
         }
     }
 }
 
 impl std::error::Error for ModesError {}
 
+/// Frequencies of a modal basis against the full-order model in both actuator states
+/// \[Hz\], ascending, `count` of each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BasisError {
+    /// Contact state: the basis frequencies ω_k/2π and the lowest of (K_contact, M).
+    pub contact_basis_hz: Vec<f64>,
+    pub contact_full_hz: Vec<f64>,
+    /// In-gap state: the eigenvalues of diag(ω²) − k_θ p pᵀ and the lowest of (K, M)
+    /// (shift-invert about −σ).
+    pub in_gap_basis_hz: Vec<f64>,
+    pub in_gap_full_hz: Vec<f64>,
+    /// Shift σ = ω_1² of the contact basis [rad²/s²] of the in-gap full-order solution.
+    pub shift: f64,
+}
+
+/// Eigenpairs of one (K + σ M, M) solution.
+struct Eigen {
+    omega: Vec<f64>,
+    shapes: Vec<f64>,
+    residuals: Vec<f64>,
+}
+
 impl NormalModes {
-    /// Computes the lowest `count` modes of a structural model.
+    /// Computes the modal basis of `count` vectors of a structural model (module docs).
     pub fn new(model: &StructuralModel, count: usize) -> Result<Self, ModesError> {
         let n = model.dof_count();
-        let mut factor = SpdFactor::new(&model.stiffness).map_err(ModesError::Factor)?;
-        let sqrt_m: Vec<f64> = model.mass.iter().map(|m| m.sqrt()).collect();
-        let apply = |x: &[f64], y: &mut [f64]| {
-            y.iter_mut()
-                .zip(x)
-                .zip(&sqrt_m)
-                .for_each(|((y, x), s)| *y = x * s);
-            factor.solve_in_place(y);
-            y.iter_mut().zip(&sqrt_m).for_each(|(y, s)| *y *= s);
+        let contact = StateStiffness::new(model, HingeState::Contact, 0.0);
+        let (eigen, basis, hinge_stiffness) = match (model.spindle, &contact.pitch) {
+            (Some(s), Some((_, r, _))) if s.freeplay > 0.0 => (
+                contact_modes_and_in_gap_shape(&contact, r, count)?,
+                ModalBasis::ContactModesAndInGapShape,
+                s.hinge_stiffness,
+            ),
+            (Some(s), _) => (
+                lowest_modes(&contact, count)?,
+                ModalBasis::Eigenvectors,
+                s.hinge_stiffness,
+            ),
+            (None, _) => (
+                lowest_modes(&contact, count)?,
+                ModalBasis::Eigenvectors,
+                0.0,
+            ),
         };
-        let (mu, v) = largest_eigenpairs(n, count, apply, LanczosParams::default())
-            .map_err(ModesError::Lanczos)?;
-        let mut shapes = v;
-        shapes
-            .chunks_exact_mut(n)
-            .for_each(|phi| phi.iter_mut().zip(&sqrt_m).for_each(|(p, s)| *p /= s));
-        let mut omega: Vec<f64> = mu.iter().map(|m| (1.0 / m).sqrt()).collect();
-        let mut residuals = residuals_of(model, &omega, &shapes);
-        // The Ritz vectors of A⁻¹ converge in the energy of A⁻¹; the residual in K weighs the
-        // stiff, light rotational DOF near the thin edges heavily. Subspace-iteration sweeps
-        // (Bathe, *Finite Element Procedures*, §11.6) damp those components by ω²/ω_high².
-        for _ in 0..MAX_POLISH_SWEEPS {
-            if residuals.iter().all(|&r| r <= MODE_RESIDUAL_TOLERANCE) {
-                break;
-            }
-            polish(model, &mut factor, &mut shapes, &mut omega);
-            residuals = residuals_of(model, &omega, &shapes);
-        }
-        for (k, &residual) in residuals.iter().enumerate() {
-            if residual.is_nan() || residual > MODE_RESIDUAL_TOLERANCE {
-                return Err(ModesError::Residual {
-                    mode: k,
-                    residual,
-                    tolerance: MODE_RESIDUAL_TOLERANCE,
-                });
-            }
-        }
+        let Eigen {
+            omega,
+            mut shapes,
+            residuals,
+        } = eigen;
         for phi in shapes.chunks_exact_mut(n) {
             let sign = mode_sign(model, phi);
             phi.iter_mut().for_each(|p| *p *= sign);
         }
+        let pitch = model
+            .pitch_dof
+            .map(|p| shapes.chunks_exact(n).map(|phi| phi[p]).collect())
+            .unwrap_or_default();
         Ok(Self {
             omega,
             shapes,
             dof: n,
             residuals,
+            basis,
+            pitch,
+            hinge_stiffness,
         })
     }
 
@@ -124,96 +219,366 @@ impl NormalModes {
         self.omega.len()
     }
 
-    /// Natural frequencies f_k = ω_k / 2π \[Hz\].
+    /// Frequencies f_k = ω_k / 2π \[Hz\] (contact state for the spindle).
     pub fn frequencies_hz(&self) -> Vec<f64> {
-        self.omega
-            .iter()
-            .map(|w| w / (2.0 * std::f64::consts::PI))
-            .collect()
+        self.omega.iter().map(|w| w / (2.0 * PI)).collect()
     }
 
-    /// Shape of mode `k` on the free DOF.
+    /// Shape of mode `k` on the DOF.
     pub fn shape(&self, k: usize) -> &[f64] {
         &self.shapes[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Modal stiffness Ψᵀ K Ψ [N·m/rad² per unit modal coordinate², i.e. rad²/s²], row-major
+    /// n × n: diag(ω²) in the contact state (and always for the clamped fin),
+    /// diag(ω²) − k_θ p pᵀ in the in-gap state.
+    pub fn modal_stiffness(&self, state: HingeState) -> Vec<f64> {
+        let n = self.count();
+        let mut k = vec![0.0; n * n];
+        for (i, w) in self.omega.iter().enumerate() {
+            k[i * n + i] = w * w;
+        }
+        if state == HingeState::InGap {
+            for (i, pi) in self.pitch.iter().enumerate() {
+                for (j, pj) in self.pitch.iter().enumerate() {
+                    k[i * n + j] -= self.hinge_stiffness * pi * pj;
+                }
+            }
+        }
+        k
+    }
+
+    /// Frequencies of the basis in the in-gap state \[Hz\], ascending: √λ/2π of the
+    /// eigenvalues λ of diag(ω²) − k_θ p pᵀ (negative rounding clipped to 0).
+    pub fn in_gap_frequencies_hz(&self) -> Vec<f64> {
+        use nalgebra::{DMatrix, SymmetricEigen};
+        let n = self.count();
+        let k = DMatrix::from_row_slice(n, n, &self.modal_stiffness(HingeState::InGap));
+        let mut f: Vec<f64> = SymmetricEigen::new(k)
+            .eigenvalues
+            .iter()
+            .map(|l| l.max(0.0).sqrt() / (2.0 * PI))
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    /// The basis against the full-order model of `model` (the one it was built from) in
+    /// both actuator states: the lowest `count` frequencies of (K_contact, M) and of the
+    /// singular (K, M), the latter shift-inverted about −σ, σ = ω_1². Costs two more
+    /// full-order eigensolutions; not part of building the basis.
+    pub fn basis_error(&self, model: &StructuralModel) -> Result<BasisError, ModesError> {
+        let count = self.count();
+        let hz = |e: Eigen| e.omega.iter().map(|w| w / (2.0 * PI)).collect::<Vec<f64>>();
+        let contact = lowest_modes(&StateStiffness::new(model, HingeState::Contact, 0.0), count)?;
+        let shift = self.omega[0] * self.omega[0];
+        let in_gap = lowest_modes(&StateStiffness::new(model, HingeState::InGap, shift), count)?;
+        Ok(BasisError {
+            contact_basis_hz: self.frequencies_hz(),
+            contact_full_hz: hz(contact),
+            in_gap_basis_hz: self.in_gap_frequencies_hz(),
+            in_gap_full_hz: hz(in_gap),
+            shift,
+        })
     }
 }
 
 /// Largest number of subspace-iteration sweeps after Lanczos.
 const MAX_POLISH_SWEEPS: usize = 4;
 
-/// Relative residuals ‖K φ − ω² M φ‖ / ‖K φ‖ of each mode.
-fn residuals_of(model: &StructuralModel, omega: &[f64], shapes: &[f64]) -> Vec<f64> {
-    let n = model.dof_count();
+/// The stiffness of one actuator state, shifted: A = K + k e_θ e_θᵀ + σ M (k = k_θ in
+/// contact, 0 in the gap, no term for the clamped fin), assembled for the factorisation
+/// and applied to vectors through the rigid pitch r: A x = K (x − x_θ r) + k x_θ e_θ + σ M x.
+/// K r = 0 in exact arithmetic, so this is A x; but the rounding of K x scales with
+/// |K| |x|, and for a near-rigid x (the pitch mode of a soft actuator) K x would be lost
+/// in it, while K (x − x_θ r) is as accurate as an elastic deformation.
+struct StateStiffness<'a> {
+    assembled: Cow<'a, SymmetricMatrix>,
+    plate: &'a SymmetricMatrix,
+    mass: &'a [f64],
+    /// (pitch DOF, r, k) for the spindle.
+    pitch: Option<(usize, Vec<f64>, f64)>,
+    shift: f64,
+}
+
+impl<'a> StateStiffness<'a> {
+    fn new(model: &'a StructuralModel, state: HingeState, shift: f64) -> Self {
+        let pitch = match (model.pitch_dof, model.spindle, model.rigid_pitch()) {
+            (Some(p), Some(s), Some(r)) => {
+                let k = match state {
+                    HingeState::Contact => s.hinge_stiffness,
+                    HingeState::InGap => 0.0,
+                };
+                Some((p, r, k))
+            }
+            _ => None,
+        };
+        let mut assembled = match (&pitch, state) {
+            (Some(_), HingeState::Contact) => model.contact_stiffness(),
+            _ => Cow::Borrowed(&model.stiffness),
+        };
+        if shift != 0.0 {
+            let sm: Vec<f64> = model.mass.iter().map(|m| shift * m).collect();
+            assembled = Cow::Owned(assembled.plus_diagonal(&sm));
+        }
+        Self {
+            assembled,
+            plate: &model.stiffness,
+            mass: &model.mass,
+            pitch,
+            shift,
+        }
+    }
+
+    /// Per shape φ, the relative residual that rounding alone leaves for the spindle:
+    /// [`ROUNDING_FLOOR_FACTOR`] ε ‖|K| |φ| + k |φ_θ| e_θ + σ M |φ|‖ / ‖A φ‖ (an error of
+    /// ε |φ| in the stored shape gives K a residual of ε |K| |φ|); 0 for the clamped fin,
+    /// whose check stays the plain relative residual.
+    fn rounding_floors(&self, shapes: &[f64]) -> Vec<f64> {
+        let Some((p, _, k)) = &self.pitch else {
+            return vec![0.0; shapes.len() / self.mass.len().max(1)];
+        };
+        let n = self.mass.len();
+        let mut abs_prod = vec![0.0; n];
+        let mut prod = vec![0.0; n];
+        shapes
+            .chunks_exact(n)
+            .map(|phi| {
+                abs_prod.iter_mut().for_each(|v| *v = 0.0);
+                self.plate.for_each_lower(|r, c, v| {
+                    abs_prod[r] += v.abs() * phi[c].abs();
+                    if r != c {
+                        abs_prod[c] += v.abs() * phi[r].abs();
+                    }
+                });
+                abs_prod[*p] += k * phi[*p].abs();
+                abs_prod
+                    .iter_mut()
+                    .zip(phi)
+                    .zip(self.mass)
+                    .for_each(|((a, x), m)| *a += self.shift * m * x.abs());
+                self.apply(phi, &mut prod);
+                ROUNDING_FLOOR_FACTOR * f64::EPSILON * norm(&abs_prod) / norm(&prod)
+            })
+            .collect()
+    }
+
+    /// y = A x (module docs of the type).
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        match &self.pitch {
+            Some((p, r, k)) => {
+                let theta = x[*p];
+                let elastic: Vec<f64> = x.iter().zip(r).map(|(x, r)| x - theta * r).collect();
+                self.plate.mul_vec(&elastic, y);
+                y[*p] += k * theta;
+            }
+            None => self.plate.mul_vec(x, y),
+        }
+        if self.shift != 0.0 {
+            y.iter_mut()
+                .zip(x)
+                .zip(self.mass)
+                .for_each(|((y, x), m)| *y += self.shift * m * x);
+        }
+    }
+}
+
+/// The lowest `count` eigenpairs of (K + σ M) φ = (ω² + σ) M φ for one actuator state,
+/// mass-normalised, residual-checked, not yet sign-normalised.
+fn lowest_modes(a: &StateStiffness, count: usize) -> Result<Eigen, ModesError> {
+    let (mass, shift) = (a.mass, a.shift);
+    let n = mass.len();
+    let mut factor = SpdFactor::new(&a.assembled).map_err(ModesError::Factor)?;
+    let sqrt_m: Vec<f64> = mass.iter().map(|m| m.sqrt()).collect();
+    let apply = |x: &[f64], y: &mut [f64]| {
+        y.iter_mut()
+            .zip(x)
+            .zip(&sqrt_m)
+            .for_each(|((y, x), s)| *y = x * s);
+        factor.solve_in_place(y);
+        y.iter_mut().zip(&sqrt_m).for_each(|(y, s)| *y *= s);
+    };
+    let (mu, v) = largest_eigenpairs(n, count, apply, LanczosParams::default())
+        .map_err(ModesError::Lanczos)?;
+    let mut shapes = v;
+    shapes
+        .chunks_exact_mut(n)
+        .for_each(|phi| phi.iter_mut().zip(&sqrt_m).for_each(|(p, s)| *p /= s));
+    let mut omega: Vec<f64> = mu
+        .iter()
+        .map(|m| (1.0 / m - shift).max(0.0).sqrt())
+        .collect();
+    let mut residuals = residuals_of(a, &omega, &shapes);
+    let floors = a.rounding_floors(&shapes);
+    let accepted = |residuals: &[f64]| {
+        residuals
+            .iter()
+            .zip(&floors)
+            .all(|(&r, &f)| r <= MODE_RESIDUAL_TOLERANCE.max(f))
+    };
+    // The Ritz vectors of A⁻¹ converge in the energy of A⁻¹; the residual in K weighs the
+    // stiff, light rotational DOF near the thin edges heavily. Subspace-iteration sweeps
+    // (Bathe, *Finite Element Procedures*, §11.6) damp those components by ω²/ω_high².
+    for _ in 0..MAX_POLISH_SWEEPS {
+        if accepted(&residuals) {
+            break;
+        }
+        polish(a, &mut factor, &mut shapes, &mut omega);
+        residuals = residuals_of(a, &omega, &shapes);
+    }
+    for (k, (&residual, &floor)) in residuals.iter().zip(&floors).enumerate() {
+        let tolerance = MODE_RESIDUAL_TOLERANCE.max(floor);
+        if residual.is_nan() || residual > tolerance {
+            return Err(ModesError::Residual {
+                mode: k,
+                residual,
+                tolerance,
+            });
+        }
+    }
+    Ok(Eigen {
+        omega,
+        shapes,
+        residuals,
+    })
+}
+
+/// The free-play basis of module docs: the lowest `count − 1` modes of (K_contact, M), the
+/// rigid pitch M-orthonormalised against them, Rayleigh–Ritz in (K_contact, M).
+fn contact_modes_and_in_gap_shape(
+    kc: &StateStiffness,
+    rigid_pitch: &[f64],
+    count: usize,
+) -> Result<Eigen, ModesError> {
+    let mass = kc.mass;
+    let n = mass.len();
+    let mut r = rigid_pitch.to_vec();
+    let mut basis = if count > 1 {
+        lowest_modes(kc, count - 1)?.shapes
+    } else {
+        Vec::with_capacity(n)
+    };
+    let m_norm = |v: &[f64]| {
+        v.iter()
+            .zip(mass)
+            .map(|(v, m)| v * v * m)
+            .sum::<f64>()
+            .sqrt()
+    };
+    let r_norm = m_norm(&r);
+    for _ in 0..2 {
+        for phi in basis.chunks_exact(n) {
+            let c: f64 = phi
+                .iter()
+                .zip(&r)
+                .zip(mass)
+                .map(|((p, r), m)| p * r * m)
+                .sum();
+            r.iter_mut().zip(phi).for_each(|(r, p)| *r -= c * p);
+        }
+    }
+    let remainder = m_norm(&r) / r_norm;
+    let dependent = ModesError::DependentInGapShape {
+        remainder,
+        tolerance: IN_GAP_SHAPE_INDEPENDENCE,
+    };
+    if remainder.is_nan() || remainder < IN_GAP_SHAPE_INDEPENDENCE {
+        return Err(dependent);
+    }
+    let scale = 1.0 / (remainder * r_norm);
+    basis.extend(r.iter().map(|v| v * scale));
+    let mut shapes = vec![0.0; n * count];
+    let mut omega = vec![0.0; count];
+    rayleigh_ritz(kc, &basis, &mut shapes, &mut omega).ok_or(dependent)?;
+    let residuals = residuals_of(kc, &omega, &shapes);
+    Ok(Eigen {
+        omega,
+        shapes,
+        residuals,
+    })
+}
+
+/// Relative residuals ‖A φ − (ω² + σ) M φ‖ / ‖A φ‖ of each mode, A = K + σ M.
+fn residuals_of(a: &StateStiffness, omega: &[f64], shapes: &[f64]) -> Vec<f64> {
+    let (mass, shift) = (a.mass, a.shift);
+    let n = mass.len();
     let mut kphi = vec![0.0; n];
     omega
         .iter()
         .zip(shapes.chunks_exact(n))
         .map(|(w, phi)| {
-            model.stiffness.mul_vec(phi, &mut kphi);
+            a.apply(phi, &mut kphi);
             let knorm = norm(&kphi);
-            let w2 = w * w;
+            let w2 = w * w + shift;
             kphi.iter_mut()
                 .zip(phi)
-                .zip(&model.mass)
+                .zip(mass)
                 .for_each(|((r, p), m)| *r -= w2 * m * p);
             norm(&kphi) / knorm
         })
         .collect()
 }
 
-/// One subspace-iteration sweep: Y = K⁻¹ M Φ, then the Rayleigh–Ritz solution of
-/// (Yᵀ K Y) s = ω² (Yᵀ M Y) s in span(Y); Φ ← Y S, mass-normalised, ω ascending.
-fn polish(model: &StructuralModel, factor: &mut SpdFactor, shapes: &mut [f64], omega: &mut [f64]) {
-    use nalgebra::{DMatrix, SymmetricEigen};
-    let n = model.dof_count();
-    let k = omega.len();
+/// One subspace-iteration sweep: Y = A⁻¹ M Φ, then the Rayleigh–Ritz solution in span(Y).
+fn polish(a: &StateStiffness, factor: &mut SpdFactor, shapes: &mut [f64], omega: &mut [f64]) {
+    let n = a.mass.len();
     let mut y = shapes.to_vec();
     for col in y.chunks_exact_mut(n) {
-        col.iter_mut().zip(&model.mass).for_each(|(v, m)| *v *= m);
+        col.iter_mut().zip(a.mass).for_each(|(v, m)| *v *= m);
         factor.solve_in_place(col);
     }
+    // A failed Cholesky of Yᵀ M Y (Y rank-deficient) leaves the shapes as they were.
+    let _ = rayleigh_ritz(a, &y, shapes, omega);
+}
+
+/// Rayleigh–Ritz in span(Y) (Bathe §10.3.2): (Yᵀ A Y) s = (ω² + σ) (Yᵀ M Y) s, A = K + σ M;
+/// writes Φ = Y S, mass-normalised, ω ascending, into `shapes` and `omega` (as many as Y
+/// has columns). `None` (and nothing written) when Yᵀ M Y is not positive definite.
+fn rayleigh_ritz(
+    a: &StateStiffness,
+    y: &[f64],
+    shapes: &mut [f64],
+    omega: &mut [f64],
+) -> Option<()> {
+    use nalgebra::{DMatrix, SymmetricEigen};
+    let (mass, shift) = (a.mass, a.shift);
+    let n = mass.len();
+    let k = omega.len();
     let mut ky = vec![0.0; n * k];
     for (col, out) in y.chunks_exact(n).zip(ky.chunks_exact_mut(n)) {
-        model.stiffness.mul_vec(col, out);
+        a.apply(col, out);
     }
     let mut kr = DMatrix::<f64>::zeros(k, k);
     let mut mr = DMatrix::<f64>::zeros(k, k);
-    for a in 0..k {
-        for b in 0..=a {
-            let ya = &y[a * n..(a + 1) * n];
-            let yb = &y[b * n..(b + 1) * n];
-            let kab: f64 = ya
+    for p in 0..k {
+        for q in 0..=p {
+            let yp = &y[p * n..(p + 1) * n];
+            let yq = &y[q * n..(q + 1) * n];
+            let kpq = dot(yp, &ky[q * n..(q + 1) * n]);
+            let mpq: f64 = yp
                 .iter()
-                .zip(&ky[b * n..(b + 1) * n])
-                .map(|(p, q)| p * q)
+                .zip(yq)
+                .zip(mass)
+                .map(|((u, v), m)| u * v * m)
                 .sum();
-            let mab: f64 = ya
-                .iter()
-                .zip(yb)
-                .zip(&model.mass)
-                .map(|((p, q), m)| p * q * m)
-                .sum();
-            kr[(a, b)] = kab;
-            kr[(b, a)] = kab;
-            mr[(a, b)] = mab;
-            mr[(b, a)] = mab;
+            kr[(p, q)] = kpq;
+            kr[(q, p)] = kpq;
+            mr[(p, q)] = mpq;
+            mr[(q, p)] = mpq;
         }
     }
-    // Mr = L Lᵀ; standard form L⁻¹ Kr L⁻ᵀ z = ω² z, s = L⁻ᵀ z.
-    let Some(chol) = mr.cholesky() else { return };
-    let l = chol.l();
-    let Some(linv) = l.clone().try_inverse() else {
-        return;
-    };
-    let a = &linv * kr * linv.transpose();
-    let a = (&a + a.transpose()) * 0.5;
-    let eig = SymmetricEigen::new(a);
+    // Mr = L Lᵀ; standard form L⁻¹ Kr L⁻ᵀ z = λ z, s = L⁻ᵀ z.
+    let chol = mr.cholesky()?;
+    let linv = chol.l().try_inverse()?;
+    let std_form = &linv * kr * linv.transpose();
+    let std_form = (&std_form + std_form.transpose()) * 0.5;
+    let eig = SymmetricEigen::new(std_form);
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&p, &q| eig.eigenvalues[p].total_cmp(&eig.eigenvalues[q]));
     let s = linv.transpose() * &eig.eigenvectors;
     shapes.iter_mut().for_each(|v| *v = 0.0);
     for (out, &i) in order.iter().enumerate() {
-        omega[out] = eig.eigenvalues[i].max(0.0).sqrt();
+        omega[out] = (eig.eigenvalues[i] - shift).max(0.0).sqrt();
         let dst = &mut shapes[out * n..(out + 1) * n];
         for c in 0..k {
             let coef = s[(c, i)];
@@ -222,6 +587,7 @@ fn polish(model: &StructuralModel, factor: &mut SpdFactor, shapes: &mut [f64], o
                 .for_each(|(d, v)| *d += coef * v);
         }
     }
+    Some(())
 }
 
 /// +1 or −1 per the module's sign convention.
@@ -247,13 +613,197 @@ fn mode_sign(model: &StructuralModel, phi: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::fin::FinDefinition;
+    use crate::geometry::fin::{FinDefinition, MountKind};
     use crate::geometry::Fin;
 
     fn modes_of(def: FinDefinition) -> (StructuralModel, NormalModes) {
         let model = StructuralModel::new(&Fin::new(def).unwrap());
         let modes = NormalModes::new(&model, def.modes).unwrap();
         (model, modes)
+    }
+
+    /// The ATM wing on a spindle at 40 % root chord (x_h = 0.04 m): k_θ \[N·m/rad\], g \[rad\].
+    fn atm_spindle(hinge_stiffness: f64, freeplay: f64) -> FinDefinition {
+        let mut d = FinDefinition::default();
+        d.hinge.x_root = 0.04;
+        d.mount.kind = MountKind::Spindle;
+        d.mount.hinge_stiffness = Some(hinge_stiffness);
+        d.mount.freeplay = Some(freeplay);
+        d
+    }
+
+    fn relative(a: f64, b: f64) -> f64 {
+        (a - b) / b
+    }
+
+    /// k_θ → ∞: the spindle's contact modes tend to the clamped fin's (reference: the
+    /// clamped ATM wing, 26.36, 147.38, 191.87, 413.77, 582.78, 770.62 Hz) as 1/k_θ:
+    /// within 0.5 % at k_θ = 10⁵ N·m/rad (a pitch frequency of 1.8 kHz), ~100 times closer
+    /// at 10⁷; the basis is the eigenvectors, residual-checked.
+    #[test]
+    fn stiff_actuator_gives_the_clamped_frequencies() {
+        let (_, clamped) = modes_of(FinDefinition::default());
+        let f0 = clamped.frequencies_hz();
+        let mut worst = Vec::new();
+        for k_theta in [1e5, 1e7] {
+            let (model, modes) = modes_of(atm_spindle(k_theta, 0.0));
+            assert_eq!(modes.basis, ModalBasis::Eigenvectors);
+            assert!(modes
+                .residuals
+                .iter()
+                .all(|&r| r <= MODE_RESIDUAL_TOLERANCE));
+            let f = modes.frequencies_hz();
+            let err = (0..6)
+                .map(|k| relative(f[k], f0[k]).abs())
+                .fold(0.0, f64::max);
+            eprintln!(
+                "k_theta = {k_theta:.0e} N m/rad (f_pitch = {:.0} Hz): f = {f:.3?} Hz, clamped {f0:.3?}, worst {:.2e}",
+                (k_theta / model.hinge_inertia).sqrt() / (2.0 * PI),
+                err
+            );
+            worst.push(err);
+        }
+        assert!(worst[0] <= 5e-3, "{worst:?}");
+        assert!(worst[1] <= 1.1e-2 * worst[0], "{worst:?}");
+    }
+
+    /// k_θ small, stiff plate: the first mode is the rigid pitch at √(k_θ/(I_h + I_s))/2π
+    /// (here 5 Hz), I_h of the closed form [`Fin::hinge_inertia`] (reference; the lumped
+    /// mass differs from it by +7.5e−4 on this mesh) and of the lumped mass. The elastic
+    /// coupling lowers it in proportion to 1/E: checked with E × 100 and E × 1000. The pitch
+    /// DOF carries the mode (|p| √(I_h + I_s) ≈ 1), and its residual check passes at the
+    /// rounding floor (the residual of a near-rigid shape is ~ε |K| |φ| / ‖K φ‖).
+    #[test]
+    fn soft_actuator_gives_the_rigid_pitch_frequency() {
+        for (stiffening, spindle_inertia, tolerance) in [
+            (100.0, 0.0, 3e-4),
+            (1000.0, 0.0, 3e-5),
+            (1000.0, 7.7e-4, 3e-5),
+        ] {
+            let mut def = atm_spindle(1.0, 0.0);
+            def.material.youngs_modulus *= stiffening;
+            let i_h = Fin::new(def).unwrap().hinge_inertia();
+            let k_theta = (2.0 * PI * 5.0).powi(2) * (i_h + spindle_inertia);
+            def.mount.hinge_stiffness = Some(k_theta);
+            def.mount.spindle_inertia = Some(spindle_inertia);
+            let (model, modes) = modes_of(def);
+            let f = modes.frequencies_hz()[0];
+            let closed = (k_theta / (i_h + spindle_inertia)).sqrt() / (2.0 * PI);
+            let lumped = (k_theta / (model.hinge_inertia + spindle_inertia)).sqrt() / (2.0 * PI);
+            let p = modes.pitch[0] * (model.hinge_inertia + spindle_inertia).sqrt();
+            eprintln!(
+                "E x {stiffening}, I_s = {spindle_inertia:.1e}: f1 = {f:.6} Hz, closed-form I_h {closed:.6} Hz ({:+.2e}), lumped I_h {lumped:.6} Hz ({:+.2e}); f2 = {:.0} Hz; p1 sqrt(I) = {p:.6}; residual {:.1e}",
+                relative(f, closed),
+                relative(f, lumped),
+                modes.frequencies_hz()[1],
+                modes.residuals[0]
+            );
+            assert!(relative(f, closed).abs() < 1e-3);
+            assert!(relative(f, lumped).abs() < tolerance);
+            assert!((p.abs() - 1.0).abs() < 1e-3, "{p}");
+        }
+    }
+
+    /// The free-play basis (ATM, x_h = 0.04 m, k_θ = 800 N·m/rad, f_pitch = 163 Hz): n
+    /// M-orthonormal vectors; Ψᵀ K_contact Ψ = diag(ω²) and Ψᵀ K Ψ = diag(ω²) − k_θ p pᵀ
+    /// from the sparse K; against the full-order model (reference) the first n − 1 contact
+    /// frequencies are exact and the first n − 1 in-gap ones (the rigid pitch at 0 included)
+    /// within 0.5 %. The eigenvector basis (g = 0) misses the in-gap zero.
+    #[test]
+    fn freeplay_basis_represents_both_states() {
+        let k_theta = 800.0;
+        let (model, modes) = modes_of(atm_spindle(k_theta, 0.01));
+        let n = modes.count();
+        assert_eq!(modes.basis, ModalBasis::ContactModesAndInGapShape);
+        let kc = model.contact_stiffness();
+        let mut kphi = vec![0.0; modes.dof];
+        let mut kkphi = vec![0.0; modes.dof];
+        let in_gap = modes.modal_stiffness(HingeState::InGap);
+        let scale = modes.omega[n - 1].powi(2);
+        for a in 0..n {
+            kc.mul_vec(modes.shape(a), &mut kphi);
+            model.stiffness.mul_vec(modes.shape(a), &mut kkphi);
+            for b in 0..n {
+                let m: f64 = (0..modes.dof)
+                    .map(|i| modes.shape(a)[i] * model.mass[i] * modes.shape(b)[i])
+                    .sum();
+                let expect = if a == b { 1.0 } else { 0.0 };
+                assert!((m - expect).abs() < 1e-9, "M[{a}, {b}] = {m}");
+                let k = dot(&kphi, modes.shape(b));
+                let expect = if a == b { modes.omega[a].powi(2) } else { 0.0 };
+                assert!((k - expect).abs() < 1e-9 * scale, "K_c[{a}, {b}] = {k}");
+                let k = dot(&kkphi, modes.shape(b));
+                assert!(
+                    (k - in_gap[a * n + b]).abs() < 1e-9 * scale,
+                    "K[{a}, {b}] = {k}"
+                );
+            }
+            assert_eq!(modes.pitch[a], modes.shape(a)[model.pitch_dof.unwrap()]);
+        }
+        let e = modes.basis_error(&model).unwrap();
+        eprintln!(
+            "free-play basis, k_theta = {k_theta}: contact {:.3?} Hz vs full {:.3?}; in-gap {:.3?} vs full {:.3?}",
+            e.contact_basis_hz, e.contact_full_hz, e.in_gap_basis_hz, e.in_gap_full_hz
+        );
+        for k in 0..n - 1 {
+            assert!(relative(e.contact_basis_hz[k], e.contact_full_hz[k]).abs() < 1e-9);
+        }
+        let f_ref = e.contact_full_hz[0];
+        assert!(e.in_gap_basis_hz[0] < 1e-4 * f_ref && e.in_gap_full_hz[0] < 1e-4 * f_ref);
+        for k in 1..n - 1 {
+            let err = relative(e.in_gap_basis_hz[k], e.in_gap_full_hz[k]);
+            eprintln!("  in-gap mode {}: {:+.3} %", k + 1, 100.0 * err);
+            assert!((0.0..5e-3).contains(&err), "in-gap mode {}: {err}", k + 1);
+        }
+        let (model0, linear) = modes_of(atm_spindle(k_theta, 0.0));
+        let e0 = linear.basis_error(&model0).unwrap();
+        eprintln!(
+            "eigenvector basis: in-gap {:.3?} Hz vs full {:.3?}",
+            e0.in_gap_basis_hz, e0.in_gap_full_hz
+        );
+        assert!(e0.in_gap_basis_hz[0] > 0.5 * f_ref);
+    }
+
+    /// One vector with free-play: the basis is the rigid pitch alone, whose Ritz frequency
+    /// is the rigid pitch frequency √(k_θ/(I_h + I_s)) of the lumped mass exactly; the
+    /// sign convention makes the swept tip's leading edge (aft of the hinge) go up, θ < 0.
+    #[test]
+    fn single_freeplay_vector_is_the_rigid_pitch() {
+        let mut def = atm_spindle(800.0, 0.005);
+        def.mount.spindle_inertia = Some(1e-4);
+        def.modes = 1;
+        let (model, modes) = modes_of(def);
+        let i = model.hinge_inertia + 1e-4;
+        let expect = (800.0 / i).sqrt();
+        eprintln!(
+            "one vector: omega = {} rad/s, sqrt(k/(I_h + I_s)) = {expect}",
+            modes.omega[0]
+        );
+        assert!(relative(modes.omega[0], expect).abs() < 1e-12);
+        assert!(
+            (modes.pitch[0] * i.sqrt() + 1.0).abs() < 1e-12,
+            "{}",
+            modes.pitch[0]
+        );
+        assert_eq!(modes.in_gap_frequencies_hz(), vec![0.0]);
+    }
+
+    /// An actuator so soft (k_θ = 10⁻⁷ N·m/rad, f_pitch = 1.8·10⁻³ Hz) that the contact
+    /// modes hold the rigid pitch to within 2.7·10⁻¹¹ (the remainder scales with k_θ): the
+    /// free-play basis reports it as a typed error instead of a rank-deficient basis.
+    #[test]
+    fn in_gap_shape_within_the_contact_modes_is_an_error() {
+        let mut def = atm_spindle(1e-7, 0.001);
+        def.mesh.chordwise = 10;
+        def.mesh.spanwise = 22;
+        let model = StructuralModel::new(&Fin::new(def).unwrap());
+        let err = NormalModes::new(&model, 6).unwrap_err();
+        eprintln!("{err}");
+        assert!(
+            matches!(err, ModesError::DependentInGapShape { remainder, .. } if remainder < IN_GAP_SHAPE_INDEPENDENCE),
+            "{err}"
+        );
+        assert!(err.to_string().contains("mount.hinge_stiffness"));
     }
 
     /// Uniform square cantilever plate (one edge clamped, three free), side a, thickness h.
