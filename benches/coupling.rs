@@ -27,7 +27,7 @@
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::AeroelasticModel;
+use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
 use aerofin::coupling::equilibrium::{full_equilibrium, EquilibriumParams};
 use aerofin::coupling::lti::LtiStepper;
 use aerofin::coupling::newmark::{
@@ -151,7 +151,7 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let lin = linearise(
         &model,
         &fs,
-        None,
+        ModalTerms::default(),
         &vec![0.0; n],
         0.0,
         EquilibriumParams::default(),
@@ -203,8 +203,13 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
 
     // Full order: all free DOF, sparse factor of M + βΔt²K.
     let mut full = FullNewmark::new(&model, params).expect("factor");
-    let eq =
-        full_equilibrium(&model, &fs, None, EquilibriumParams::default()).expect("equilibrium");
+    let eq = full_equilibrium(
+        &model,
+        &fs,
+        ModalTerms::default(),
+        EquilibriumParams::default(),
+    )
+    .expect("equilibrium");
     let mut fstate = State::zeros(model.structure.dof_count());
     fstate.u = eq.u;
     fstate
@@ -251,6 +256,7 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
         mach: MACH,
         q: Q,
         alpha: alpha(),
+        delta: 0.0,
     };
     let mut group = c.benchmark_group(format!("{clock}/simulated second"));
     group.sample_size(10);

@@ -22,6 +22,7 @@ fn step(c: &mut Criterion) {
         mach: 2.51,
         q: 50e3,
         alpha: 0.5f64.to_radians(),
+        delta: 0.0,
     };
     let mut sim = Simulation::new(&Fin::default(), SimulationSettings::default(), inputs)
         .expect("simulation");

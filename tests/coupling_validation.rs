@@ -2,7 +2,7 @@
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::AeroelasticModel;
+use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
 use aerofin::coupling::equilibrium::{
     fixed_point_spectral_radius, full_equilibrium, modal_equilibrium, EquilibriumParams,
 };
@@ -32,14 +32,20 @@ fn static_equilibrium_108kpa_modal_and_full_order() {
     let eq = modal_equilibrium(
         &model,
         &f,
-        None,
+        ModalTerms::default(),
         &vec![0.0; n],
         EquilibriumParams::default(),
     )
     .unwrap();
     let c = model.aero.coefficients(&f, &eq.resultants);
     let tip = model.tip_response(&eq.x);
-    let full = full_equilibrium(&model, &f, None, EquilibriumParams::default()).unwrap();
+    let full = full_equilibrium(
+        &model,
+        &f,
+        ModalTerms::default(),
+        EquilibriumParams::default(),
+    )
+    .unwrap();
     let cf = model.aero.coefficients(&f, &full.resultants);
     eprintln!("fixed-point spectral radius {rho:.3}; modal: CN {:.4e} CM {:.4e} tip {:.4e} x {:.4?} iters {}", c.cn, c.cm, tip.mid_chord, &eq.x[..4], eq.residual_history.len());
     eprintln!(
@@ -102,6 +108,7 @@ fn still_air_no_decay_and_newmark_period_error() {
         mach: 2.51,
         q: 0.0,
         alpha: 0.0,
+        delta: 0.0,
     };
     let mut sim = Simulation::new(&fin, settings, inputs).unwrap();
     let dt = sim.dt();
@@ -148,6 +155,7 @@ fn modal_and_full_order_time_histories_agree() {
         mach: 2.51,
         q: 60e3,
         alpha: 0.5f64.to_radians(),
+        delta: 0.0,
     };
     let base = SimulationSettings {
         initial_modal_velocity: 1e-2,
@@ -192,12 +200,20 @@ fn quasi_newton_coupling_matches_fixed_point() {
     let eq = modal_equilibrium(
         &model,
         &f,
-        None,
+        ModalTerms::default(),
         &vec![0.0; n],
         EquilibriumParams::default(),
     )
     .unwrap();
-    let lin = linearise(&model, &f, None, &eq.x, 0.0, EquilibriumParams::default()).unwrap();
+    let lin = linearise(
+        &model,
+        &f,
+        ModalTerms::default(),
+        &eq.x,
+        0.0,
+        EquilibriumParams::default(),
+    )
+    .unwrap();
     let w = model.omega();
     let k_a: Vec<f64> = (0..n * n).map(|i| if i / n == i % n { w[i / n].powi(2) } else { 0.0 } - lin.stiffness[i]).collect();
     let params = NewmarkParams {
@@ -240,11 +256,7 @@ fn simulation_flutter_outputs_equal_direct_analysis() {
     let mut sim = Simulation::new(
         &Fin::default(),
         SimulationSettings::default(),
-        Inputs {
-            mach: 2.51,
-            q: 80e3,
-            alpha,
-        },
+        Inputs::new(2.51, 80e3, alpha),
     )
     .unwrap();
     let via_sim = sim.flutter_outputs().unwrap();

@@ -18,7 +18,7 @@
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::Aerodynamics;
-use aerofin::coupling::aeroelastic::{AeroelasticModel, D8};
+use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms, D8};
 use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationError, SimulationSettings};
 use aerofin::coupling::stability::{
@@ -183,6 +183,7 @@ fn march(
         mach: MACH,
         q,
         alpha: ALPHA_DEG.to_radians(),
+        delta: 0.0,
     };
     let mut sim = Simulation::with_model(model.clone(), settings, inputs)?;
     let dt = sim.dt();
@@ -443,7 +444,7 @@ fn exact_jacobians_equal_converged_central_differences() {
         let eq = modal_equilibrium(
             &model,
             &fs,
-            None,
+            ModalTerms::default(),
             &vec![0.0; n],
             EquilibriumParams::default(),
         )

@@ -239,6 +239,7 @@ fn inputs(rng: &mut Rng) -> Inputs {
         mach: rng.range(1.2, 5.0),
         q: rng.range(0.0, 150e3),
         alpha: rng.range(-5.0, 5.0).to_radians(),
+        delta: 0.0,
     };
     if rng.chance(0.1) {
         i.q = 0.0;

@@ -50,6 +50,14 @@ pub struct Condition {
     /// Static temperature T∞ [K] (default: the standard atmosphere at P∞).
     #[arg(long, value_name = "K")]
     pub temperature: Option<f64>,
+    /// Actuator command δ [deg] of a spindle-mounted fin (ignored by a clamped one).
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub delta: f64,
 }
 
 /// Piston-theory coefficient set (physics.md §4.3).
@@ -250,6 +258,9 @@ impl Condition {
         if !self.alpha.is_finite() {
             return Err(format!("--alpha {} deg must be finite", self.alpha));
         }
+        if !self.delta.is_finite() {
+            return Err(format!("--delta {} deg must be finite", self.delta));
+        }
         check_temperature(self.temperature)
     }
 
@@ -273,6 +284,7 @@ impl Condition {
             mach: self.mach,
             q: self.q,
             alpha: self.alpha.to_radians(),
+            delta: self.delta.to_radians(),
         }
     }
 }

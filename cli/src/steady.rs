@@ -324,7 +324,7 @@ fn steady_report(model: &Arc<AeroelasticModel>, args: &SteadyArgs) -> Result<Ste
             .modal_loads(&fs, &zero, &zero, &mut ws)
             .map_err(|e| e.to_string())?;
         // the lifting-surface correction's steady part at x = 0: the incidence's
-        let correction = ModalCorrection::for_model(&model, fs.mach, args.condition.temperature)
+        let correction = ModalCorrection::for_model(model, fs.mach, args.condition.temperature)
             .map_err(|e| e.to_string())?;
         if let Some(ops) = correction.map(|c| c.operators(&fs)) {
             let f = ops.steady_force(&zero);

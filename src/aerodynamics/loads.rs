@@ -137,6 +137,9 @@ pub struct AeroWorkspace<T> {
     pub dp: Vec<T>,
     /// Transverse force on the w DOF of each off-root node \[N\] (node − n_c − 1).
     pub forces: Vec<T>,
+    /// Transverse force on the root nodes \[N\] (chordwise order): held by the clamp, or
+    /// carried into the pitch of a spindle-mounted fin.
+    pub root_forces: Vec<T>,
 }
 
 /// tan((φ_a + φ_b)/2) as num/den from the slopes σ = tan φ of two adjacent segments and the
@@ -216,12 +219,14 @@ impl AeroModel {
             ],
             dp: vec![T::cst(0.0); nodes],
             forces: vec![T::cst(0.0); nodes - (self.n_c + 1)],
+            root_forces: vec![T::cst(0.0); self.n_c + 1],
         }
     }
 
     /// Loads for nodal transverse displacements `w` \[m\] and velocities `wdot` [m/s] (one
-    /// per mesh node; root nodes zero). Fills `ws.dp` and `ws.forces` and returns the
-    /// resultants. Allocation-free.
+    /// per mesh node; root nodes zero when clamped). Fills `ws.dp`, `ws.forces` and
+    /// `ws.root_forces` and returns the resultants. In still air (q∞ = 0) there is no flow:
+    /// every load is zero, whatever the shape (no envelope applies). Allocation-free.
     pub fn evaluate<T: Scalar>(
         &self,
         fs: &FreeStream,
@@ -231,6 +236,22 @@ impl AeroModel {
     ) -> Result<Resultants<T>, OutOfEnvelope> {
         let (nc, nc1) = (self.n_c, self.n_c + 1);
         let zero = T::cst(0.0);
+        if fs.dynamic_pressure == 0.0 {
+            for v in ws
+                .dp
+                .iter_mut()
+                .chain(&mut ws.forces)
+                .chain(&mut ws.root_forces)
+            {
+                *v = zero;
+            }
+            return Ok(Resultants {
+                normal_force: zero,
+                axial_force: zero,
+                pitching_moment: zero,
+                hinge_moment: zero,
+            });
+        }
         let (mut fz, mut fx, mut my) = (zero, zero, zero);
         let tan_alpha = fs.alpha.tan();
         let (p_inf, a_inf) = (fs.pressure, fs.speed_of_sound);
@@ -367,7 +388,7 @@ impl AeroModel {
                 }
             }
         }
-        self.nodal_forces(&ws.dp, &mut ws.forces);
+        self.nodal_forces(&ws.dp, &mut ws.forces, &mut ws.root_forces);
         let r = Resultants {
             normal_force: fz,
             axial_force: fx,
@@ -389,13 +410,15 @@ impl AeroModel {
         Ok(r)
     }
 
-    /// Consistent forces on the off-root w DOF: f_a = Σ_e Σ_b L^e_ab Δp_b.
-    fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T]) {
+    /// Consistent forces on the w of every node, f_a = Σ_e Σ_b L^e_ab Δp_b: the off-root
+    /// nodes into `forces`, the root nodes into `root`.
+    fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T], root: &mut [T]) {
         let (nc, nc1) = (self.n_c, self.n_c + 1);
         forces.iter_mut().for_each(|f| *f = T::cst(0.0));
+        root.iter_mut().for_each(|f| *f = T::cst(0.0));
         for j in 0..self.n_s {
             // element (i, j): nodes (i, j), (i+1, j), (i+1, j+1), (i, j+1); force index of
-            // node n is n − (n_c + 1) (the root line j = 0 carries none)
+            // node n is n − (n_c + 1) off the root, i on the root line j = 0
             let (lo, hi) = (j * nc1, (j + 1) * nc1);
             for i in 0..nc {
                 let l = &self.element_load[j * nc + i];
@@ -409,6 +432,9 @@ impl AeroModel {
                 if j > 0 {
                     forces[lo + i - nc1] = forces[lo + i - nc1] + row(0);
                     forces[lo + i + 1 - nc1] = forces[lo + i + 1 - nc1] + row(1);
+                } else {
+                    root[i] = root[i] + row(0);
+                    root[i + 1] = root[i + 1] + row(1);
                 }
                 forces[hi + i + 1 - nc1] = forces[hi + i + 1 - nc1] + row(2);
                 forces[hi + i - nc1] = forces[hi + i - nc1] + row(3);

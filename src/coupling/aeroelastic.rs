@@ -6,6 +6,8 @@
 //! transverse, §4.2). Built once per fin; everything per flight condition or time step
 //! reuses it.
 
+use super::actuator::{Contact, DeadZone};
+use super::correction::CorrectionOperators;
 use crate::aerodynamics::dual::{Dual, Scalar};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroModel, AeroSettings, AeroWorkspace, Resultants};
@@ -26,8 +28,101 @@ pub struct AeroelasticModel {
     pub structure: StructuralModel,
     pub modes: NormalModes,
     pub aero: AeroModel,
-    /// w-component of the mode shapes per mesh node, node-major `nodes × n` (root: 0).
+    /// w-component of the mode shapes per mesh node, node-major `nodes × n` (the clamped
+    /// root: 0; a spindle's root: −(x − x_h) times the mode's pitch).
     phi_w: Vec<f64>,
+    /// The spindle mount in modal coordinates (None: clamped root).
+    pub mount: Option<ModalMount>,
+}
+
+/// The actuator of a spindle-mounted fin seen by the modal coordinates x: the pitch
+/// θ = pᵀ x, and the moment M_act = −k_θ D(θ − δ) − c_θ θ̇ on it (mount.md). The modal basis
+/// diagonalises the contact-state stiffness, so the actuator adds the modal force
+/// −k_θ p [D(θ − δ) − θ] to −Ω² x ([`ModalMount::force`]), and c_θ p pᵀ to the damping.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModalMount {
+    /// θ per unit modal coordinate, p \[rad\].
+    pub pitch: Vec<f64>,
+    /// The actuator's dead-zone spring.
+    pub actuator: DeadZone,
+    /// Hinge damping c_θ [N·m·s/rad].
+    pub damping: f64,
+}
+
+impl ModalMount {
+    /// The actuator's modal force beyond −Ω² x, −p [k_θ D(θ − δ) − k_θ θ], at x for the
+    /// command δ \[rad\], added into `out`; with `effective` = Some(k_e) the dead zone is
+    /// replaced by the linear spring k_e (the describing function): −p [k_e (θ − δ) − k_θ θ].
+    /// Returns the contact state (that of the dead zone; Positive for a linear spring).
+    pub fn add_force(
+        &self,
+        x: &[f64],
+        delta: f64,
+        effective: Option<f64>,
+        out: &mut [f64],
+    ) -> Contact {
+        let theta: f64 = self.pitch.iter().zip(x).map(|(p, x)| p * x).sum();
+        let e = theta - delta;
+        let k = self.actuator.stiffness;
+        let (moment, contact) = match effective {
+            Some(k_e) => (k_e * e, Contact::Positive),
+            None => (k * self.actuator.deflection(e), self.actuator.contact(e)),
+        };
+        let f = -(moment - k * theta);
+        for (o, p) in out.iter_mut().zip(&self.pitch) {
+            *o += f * p;
+        }
+        contact
+    }
+
+    /// The actuator moment on the fin M_act = −k_θ D(θ − δ) − c_θ θ̇ [N·m].
+    pub fn moment(&self, theta: f64, rate: f64, delta: f64) -> f64 {
+        -self.actuator.stiffness * self.actuator.deflection(theta - delta) - self.damping * rate
+    }
+
+    /// The modal stiffness the actuator adds to Ω² (row-major n × n) at the relative
+    /// rotation e = θ − δ: 0 in contact, −k_θ p pᵀ in the gap; (k_e − k_θ) p pᵀ for the
+    /// linear spring `effective` = Some(k_e).
+    pub fn stiffness(&self, e: f64, effective: Option<f64>) -> Vec<f64> {
+        let n = self.pitch.len();
+        let k = self.actuator.stiffness;
+        let scale = match effective {
+            Some(k_e) => k_e - k,
+            None => k * (self.actuator.slope(e) - 1.0),
+        };
+        let mut m = vec![0.0; n * n];
+        if scale != 0.0 {
+            for i in 0..n {
+                for j in 0..n {
+                    m[i * n + j] = scale * self.pitch[i] * self.pitch[j];
+                }
+            }
+        }
+        m
+    }
+}
+
+/// What acts on the modal coordinates at one flight condition besides the SE/LPT loads and
+/// the structure: the lifting-surface correction and the spindle's actuator.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ModalTerms<'a> {
+    /// The correction's operators at the flight condition (None: strip theory).
+    pub correction: Option<&'a CorrectionOperators>,
+    /// The actuator command δ \[rad\] (spindle mount; ignored when clamped).
+    pub delta: f64,
+    /// A linear actuator spring k_e [N·m/rad] in place of the dead zone (the describing
+    /// function of the free-play analysis); None: the dead zone.
+    pub actuator_stiffness: Option<f64>,
+}
+
+impl<'a> ModalTerms<'a> {
+    /// The terms with the correction alone.
+    pub fn corrected(correction: Option<&'a CorrectionOperators>) -> Self {
+        Self {
+            correction,
+            ..Self::default()
+        }
+    }
 }
 
 /// Modal loads workspace for scalar type `T`.
@@ -50,19 +145,56 @@ impl AeroelasticModel {
         let mesh = &structure.mesh;
         let mut phi_w = vec![0.0; mesh.node_count() * n];
         for node in 0..mesh.node_count() {
-            if let Some(r) = mesh.free_dof(node, 0) {
+            // off the root the free w DOF; on a spindle's root −(x − x_h) θ
+            if let Some((r, c)) = structure.node_dof(node, 0) {
                 for k in 0..n {
-                    phi_w[node * n + k] = modes.shape(k)[r];
+                    phi_w[node * n + k] = c * modes.shape(k)[r];
                 }
             }
         }
+        let mount = structure.spindle.map(|s| ModalMount {
+            pitch: modes.pitch.clone(),
+            actuator: DeadZone {
+                stiffness: s.hinge_stiffness,
+                freeplay: s.freeplay,
+            },
+            damping: s.hinge_damping,
+        });
         Ok(Self {
             fin: *fin,
             structure,
             modes,
             aero,
             phi_w,
+            mount,
         })
+    }
+
+    /// The modal structural damping C = diag(2 ζ_s ω) + c_θ p pᵀ (row-major n × n; the hinge
+    /// damping of a spindle mount acts on the pitch θ = pᵀ x).
+    pub fn modal_damping(&self, structural_damping: f64) -> Vec<f64> {
+        let n = self.mode_count();
+        let mut c = vec![0.0; n * n];
+        for (i, w) in self.omega().iter().enumerate() {
+            c[i * n + i] = 2.0 * structural_damping * w;
+        }
+        if let Some(m) = &self.mount {
+            if m.damping != 0.0 {
+                for i in 0..n {
+                    for j in 0..n {
+                        c[i * n + j] += m.damping * m.pitch[i] * m.pitch[j];
+                    }
+                }
+            }
+        }
+        c
+    }
+
+    /// The fin's pitch θ = pᵀ x \[rad\] (0 for the clamped fin).
+    pub fn pitch_of(&self, x: &[f64]) -> f64 {
+        self.mount
+            .as_ref()
+            .map_or(0.0, |m| m.pitch.iter().zip(x).map(|(p, x)| p * x).sum())
     }
 
     /// Number of retained modes.
@@ -119,6 +251,15 @@ impl AeroelasticModel {
             let phi = &self.phi_w[(i + nc1) * n..(i + nc1 + 1) * n];
             for (q, p) in ws.q.iter_mut().zip(phi) {
                 *q = *q + *f * *p;
+            }
+        }
+        if self.mount.is_some() {
+            // the root line moves with the spindle's pitch
+            for (i, f) in ws.aero.root_forces.iter().enumerate() {
+                let phi = &self.phi_w[i * n..(i + 1) * n];
+                for (q, p) in ws.q.iter_mut().zip(phi) {
+                    *q = *q + *f * *p;
+                }
             }
         }
         Ok(r)

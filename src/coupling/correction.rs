@@ -365,15 +365,20 @@ impl CorrectionOperators {
     /// force is linear in the new acceleration through u⁺ = ũ + βΔt² a⁺, v⁺ = ṽ + γΔt a⁺
     /// and the lag states, D = βΔt² K + γΔt C + M + Σ_l (γΔt²/2)/(1 + λ_lΔt/2) L_l.
     pub fn step_derivative(&self, dt: f64, beta: f64, gamma: f64) -> Vec<f64> {
+        let mut d = vec![0.0; self.modes * self.modes];
+        self.step_derivative_into(dt, beta, gamma, &mut d);
+        d
+    }
+
+    /// [`CorrectionOperators::step_derivative`] into `out` (n × n). Allocation-free.
+    pub fn step_derivative_into(&self, dt: f64, beta: f64, gamma: f64, out: &mut [f64]) {
         let n = self.modes;
-        let mut d = vec![0.0; n * n];
-        for (i, out) in d.iter_mut().enumerate() {
+        for (i, out) in out.iter_mut().enumerate().take(n * n) {
             *out = beta * dt * dt * self.stiffness[i] + gamma * dt * self.damping[i] + self.mass[i];
             for (rate, lm) in &self.lags {
                 *out += 0.5 * gamma * dt * dt / (1.0 + 0.5 * rate * dt) * lm[i];
             }
         }
-        d
     }
 }
 

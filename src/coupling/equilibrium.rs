@@ -14,7 +14,8 @@
 //! Non-convergence (divergence, a singular Jacobian, an out-of-envelope load) is a typed
 //! error carrying the residual history, never a silently wrong shape.
 
-use super::aeroelastic::{AeroelasticModel, D8};
+use super::actuator::DeadZone;
+use super::aeroelastic::{AeroelasticModel, ModalTerms, D8};
 use super::correction::CorrectionOperators;
 use super::eigen::{eigen, EigenError};
 use crate::aerodynamics::gas::free_stream::FreeStream;
@@ -94,17 +95,21 @@ pub struct ModalEquilibrium {
     pub residual_history: Vec<f64>,
 }
 
-/// Modal static equilibrium by Newton's method from `x0`: Ω² x = Q(x) + ΔQ(x), ΔQ the
-/// steady part of the lifting-surface correction (q∞ A₀ x + the incidence force) when
-/// `correction` is given. Q and the resultants of the result include it; its `k_aero` is
-/// the SE/LPT Jacobian alone (the correction's is `correction.stiffness`).
+/// Modal static equilibrium by Newton's method from `x0`: Ω² x = Q(x) + ΔQ(x) + F_act(x),
+/// ΔQ the steady part of the lifting-surface correction (q∞ A₀ x + the incidence force)
+/// when `terms.correction` is given, F_act the spindle actuator's force beyond −Ω² x
+/// ([`ModalMount::add_force`]; piecewise linear with free-play: Newton on the piece of the
+/// iterate, which converges in one step once the piece is right). Q and the resultants
+/// of the result include ΔQ; its `k_aero` is the SE/LPT Jacobian alone (the correction's
+/// is `correction.stiffness`).
 pub fn modal_equilibrium(
     model: &AeroelasticModel,
     fs: &FreeStream,
-    correction: Option<&CorrectionOperators>,
+    terms: ModalTerms,
     x0: &[f64],
     params: EquilibriumParams,
 ) -> Result<ModalEquilibrium, EquilibriumError> {
+    let correction = terms.correction;
     let n = model.mode_count();
     let omega2: Vec<f64> = model.omega().iter().map(|w| w * w).collect();
     let mut ws = model.workspace::<D8>();
@@ -130,13 +135,19 @@ pub fn modal_equilibrium(
         };
     for iteration in 0..params.max_iterations {
         let (q, _) = loads(&x, &mut k_aero)?;
-        let residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * x[k]).collect();
+        let mut residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * x[k]).collect();
+        // the actuator: its force, and its stiffness on the piece of the iterate
+        let actuator = model.mount.as_ref().map(|m| {
+            m.add_force(&x, terms.delta, terms.actuator_stiffness, &mut residual);
+            m.stiffness(model.pitch_of(&x) - terms.delta, terms.actuator_stiffness)
+        });
         let rnorm = residual.iter().map(|r| r * r).sum::<f64>().sqrt();
         history.push(rnorm);
         let tangent = DMatrix::from_fn(n, n, |r, c| {
             let diag = if r == c { omega2[r] } else { 0.0 };
             let strip = diag - k_aero[r * n + c];
-            correction.map_or(strip, |k| strip - k.stiffness[r * n + c])
+            let structural = actuator.as_ref().map_or(strip, |k| strip + k[r * n + c]);
+            correction.map_or(structural, |k| structural - k.stiffness[r * n + c])
         });
         let dx = tangent
             .lu()
@@ -237,9 +248,10 @@ pub struct FullEquilibrium {
 pub fn full_equilibrium(
     model: &AeroelasticModel,
     fs: &FreeStream,
-    correction: Option<&CorrectionOperators>,
+    terms: ModalTerms,
     params: EquilibriumParams,
 ) -> Result<FullEquilibrium, EquilibriumError> {
+    let correction = terms.correction;
     let s = &model.structure;
     let mesh = &s.mesh;
     // Newton subspace: the retained modes, up to one dual pass wide.
@@ -247,7 +259,10 @@ pub fn full_equilibrium(
     let ndof = s.dof_count();
     let nc1 = mesh.n_c + 1;
     let omega2: Vec<f64> = model.omega()[..n].iter().map(|w| w * w).collect();
-    let mut factor = SpdFactor::new(&s.stiffness)
+    // the contact-state stiffness (the modes diagonalise it); the actuator's force beyond it
+    // is on the right-hand side
+    let stiffness = s.contact_stiffness();
+    let mut factor = SpdFactor::new(&stiffness)
         .map_err(|_| EquilibriumError::SingularJacobian { iteration: 0 })?;
     let mut aero_ws = model.aero.workspace::<D8>();
     let mut u = vec![0.0; ndof];
@@ -258,7 +273,7 @@ pub fn full_equilibrium(
     for _ in 0..params.max_iterations {
         // w = u_w + Σ ε_k φ_k,w: derivatives along the retained modes.
         for (node, w) in w.iter_mut().enumerate() {
-            let mut v = D8::constant(mesh.free_dof(node, 0).map_or(0.0, |r| u[r]));
+            let mut v = D8::constant(s.node_w(node, &u));
             for k in 0..n {
                 v.eps[k] = model.mode_w(node, k);
             }
@@ -282,12 +297,54 @@ pub fn full_equilibrium(
                 }
             }
         }
+        if s.pitch_dof.is_some() {
+            // the root line's share, into the pitch
+            for (i, f) in aero_ws.root_forces.iter().enumerate() {
+                if let Some((r, c)) = s.node_dof(i, 0) {
+                    f_full[r] += c * f.re;
+                }
+                for row in 0..n {
+                    let phi = model.mode_w(i, row);
+                    q[row] += phi * f.re;
+                    for col in 0..n {
+                        jq[(row, col)] += phi * f.eps[col];
+                    }
+                }
+            }
+        }
+        if let (Some(pd), Some(sp)) = (s.pitch_dof, s.spindle) {
+            // the actuator beyond the contact stiffness: −k_θ D(θ − δ) + k_θ θ (or
+            // −k_e (θ − δ) + k_θ θ), and its derivative along the subspace
+            let (k, zone) = (
+                sp.hinge_stiffness,
+                DeadZone {
+                    stiffness: sp.hinge_stiffness,
+                    freeplay: sp.freeplay,
+                },
+            );
+            let (theta, e) = (u[pd], u[pd] - terms.delta);
+            let (f, slope) = match terms.actuator_stiffness {
+                Some(k_e) => (-k_e * e + k * theta, k - k_e),
+                None => (
+                    -k * zone.deflection(e) + k * theta,
+                    k * (1.0 - zone.slope(e)),
+                ),
+            };
+            f_full[pd] += f;
+            for row in 0..n {
+                let pr = model.modes.shape(row)[pd];
+                q[row] += pr * f;
+                for col in 0..n {
+                    jq[(row, col)] += pr * model.modes.shape(col)[pd] * slope;
+                }
+            }
+        }
         if let Some(c) = correction {
             steady_correction(model, c, &u, &mut f_full, &mut q, &mut jq);
         }
         // Residual norm of K u − F.
         let mut ku = vec![0.0; ndof];
-        s.stiffness.mul_vec(&u, &mut ku);
+        stiffness.mul_vec(&u, &mut ku);
         let rnorm = ku
             .iter()
             .zip(&f_full)
@@ -331,7 +388,7 @@ pub fn full_equilibrium(
         if du <= params.tolerance * unorm.max(f64::MIN_POSITIVE) || du <= ABSOLUTE_FLOOR {
             let zero = vec![0.0; mesh.node_count()];
             let w_f: Vec<f64> = (0..mesh.node_count())
-                .map(|node| mesh.free_dof(node, 0).map_or(0.0, |r| u[r]))
+                .map(|node| s.node_w(node, &u))
                 .collect();
             let mut ws = model.aero.workspace::<f64>();
             let mut resultants = model

@@ -35,13 +35,15 @@
 //! A step whose iteration does not converge within the cap is an error and the state is
 //! left as it was.
 
+use super::actuator::{crossing_fraction, Contact, DeadZone};
+use super::aeroelastic::ModalMount;
 use super::aeroelastic::{AeroelasticModel, ModalWorkspace};
 use super::correction::{CorrectionOperators, RESULTANT_ROWS};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
-use nalgebra::{DMatrix, LU};
+use nalgebra::DMatrix;
 use std::fmt;
 
 /// Newmark parameters γ_N, β_N (average acceleration).
@@ -98,7 +100,7 @@ impl std::error::Error for StepError {}
 
 /// Displacement, velocity, acceleration (modal coordinates or free DOF), and the lag states
 /// of the lifting-surface correction (L n values, lag-major; empty without it).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct State {
     pub u: Vec<f64>,
     pub v: Vec<f64>,
@@ -123,20 +125,120 @@ impl State {
     }
 }
 
+/// A dense LU factorisation with partial pivoting of an n × n matrix (n ≤ a few dozen),
+/// stored in place, for the Newton matrices of the modal step: re-formed without
+/// allocation (the crossing of a free-play contact inside a step needs new ones).
+#[derive(Clone, Debug, PartialEq)]
+struct DenseLu {
+    n: usize,
+    lu: Vec<f64>,
+    pivot: Vec<usize>,
+    /// Whether the matrix was non-singular (and finite).
+    regular: bool,
+}
+
+impl DenseLu {
+    fn new(n: usize) -> Self {
+        Self {
+            n,
+            lu: vec![0.0; n * n],
+            pivot: vec![0; n],
+            regular: false,
+        }
+    }
+
+    /// Factorises the row-major matrix `a` (n × n). Allocation-free.
+    fn factor(&mut self, a: &[f64]) {
+        let n = self.n;
+        self.lu.copy_from_slice(a);
+        self.regular = true;
+        for k in 0..n {
+            let p = (k..n)
+                .max_by(|&i, &j| {
+                    self.lu[i * n + k]
+                        .abs()
+                        .total_cmp(&self.lu[j * n + k].abs())
+                })
+                .unwrap_or(k);
+            self.pivot[k] = p;
+            if p != k {
+                for c in 0..n {
+                    self.lu.swap(k * n + c, p * n + c);
+                }
+            }
+            let d = self.lu[k * n + k];
+            if d == 0.0 || !d.is_finite() {
+                self.regular = false;
+                return;
+            }
+            for i in k + 1..n {
+                let f = self.lu[i * n + k] / d;
+                self.lu[i * n + k] = f;
+                for c in k + 1..n {
+                    self.lu[i * n + c] -= f * self.lu[k * n + c];
+                }
+            }
+        }
+    }
+
+    /// Solves A x = b in place; false for a singular matrix.
+    fn solve(&self, b: &mut [f64]) -> bool {
+        if !self.regular {
+            return false;
+        }
+        let n = self.n;
+        for k in 0..n {
+            b.swap(k, self.pivot[k]);
+        }
+        for i in 0..n {
+            let row = &self.lu[i * n..i * n + i];
+            let s: f64 = row.iter().zip(&b[..i]).map(|(l, x)| l * x).sum();
+            b[i] -= s;
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n + i + 1..(i + 1) * n];
+            let s: f64 = row.iter().zip(&b[i + 1..]).map(|(u, x)| u * x).sum();
+            b[i] = (b[i] - s) / self.lu[i * n + i];
+        }
+        true
+    }
+}
+
+/// The Newton matrices of one step length: the contact state's, and the in-gap state's for
+/// a spindle with free-play.
+#[derive(Clone, Debug, PartialEq)]
+struct NewtonMatrices {
+    dt: f64,
+    contact: DenseLu,
+    gap: Option<DenseLu>,
+}
+
 /// Modal Newmark stepper with its per-instance caches.
 #[derive(Clone, Debug)]
 pub struct ModalNewmark {
     pub params: NewmarkParams,
+    /// Structural damping (row-major n × n, [`AeroelasticModel::modal_damping`]) and
+    /// stiffness Ω² (contact state for a spindle).
     c: Vec<f64>,
     k: Vec<f64>,
+    /// The spindle mount and the actuator command δ \[rad\].
+    mount: Option<ModalMount>,
+    delta: f64,
     /// Aerodynamic Jacobians (K_a, C_a) of the Newton matrix, if any.
     jacobians: Option<(Vec<f64>, Vec<f64>)>,
     /// The lifting-surface correction at the current flight condition, if any.
     correction: Option<CorrectionOperators>,
-    newton: LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    /// The Newton matrices of Δt, and of the parts of a step split at a free-play contact.
+    newton: NewtonMatrices,
+    split: NewtonMatrices,
+    /// Scratch: a matrix, the correction's ∂ΔQ/∂a⁺.
+    matrix: Vec<f64>,
+    step_derivative: Vec<f64>,
     ws: ModalWorkspace<f64>,
     next: State,
-    residual: nalgebra::DVector<f64>,
+    /// The state at the start of a step that is split at a contact.
+    saved: State,
+    residual: Vec<f64>,
     /// Correction forces (modes, F_z, M_y) at the step start and at the iterate.
     start_force: Vec<f64>,
     force: Vec<f64>,
@@ -144,6 +246,9 @@ pub struct ModalNewmark {
     /// (1 before any; module docs).
     rate: f64,
 }
+
+/// Most parts one step is split into at free-play contacts.
+const MAX_SPLITS: usize = 4;
 
 impl ModalNewmark {
     /// A stepper; `jacobians` = (K_a, C_a) row-major n × n for the quasi-Newton matrix,
@@ -154,28 +259,40 @@ impl ModalNewmark {
         jacobians: Option<(&[f64], &[f64])>,
     ) -> Self {
         let n = model.mode_count();
-        let w = model.omega();
-        let c: Vec<f64> = w
-            .iter()
-            .map(|w| 2.0 * params.structural_damping * w)
-            .collect();
-        let k: Vec<f64> = w.iter().map(|w| w * w).collect();
-        let jacobians = jacobians.map(|(a, b)| (a.to_vec(), b.to_vec()));
-        let newton = newton_matrix(params.dt, &c, &k, jacobians.as_ref(), None).lu();
-        Self {
+        let c = model.modal_damping(params.structural_damping);
+        let k: Vec<f64> = model.omega().iter().map(|w| w * w).collect();
+        let mount = model.mount.clone();
+        let gap = mount
+            .as_ref()
+            .filter(|m| m.actuator.has_freeplay())
+            .map(|_| DenseLu::new(n));
+        let matrices = NewtonMatrices {
+            dt: params.dt,
+            contact: DenseLu::new(n),
+            gap,
+        };
+        let mut s = Self {
             params,
             c,
             k,
-            jacobians,
+            mount,
+            delta: 0.0,
+            jacobians: jacobians.map(|(a, b)| (a.to_vec(), b.to_vec())),
             correction: None,
-            newton,
+            newton: matrices.clone(),
+            split: matrices,
+            matrix: vec![0.0; n * n],
+            step_derivative: vec![0.0; n * n],
             ws: model.workspace(),
             next: State::zeros(n),
-            residual: nalgebra::DVector::zeros(n),
+            saved: State::zeros(n),
+            residual: vec![0.0; n],
             start_force: Vec::new(),
             force: Vec::new(),
             rate: 1.0,
-        }
+        };
+        s.reform();
+        s
     }
 
     /// The stepper with the lifting-surface correction `correction` (None: strip theory
@@ -192,10 +309,16 @@ impl ModalNewmark {
         let rows = n + RESULTANT_ROWS;
         let lags = correction.as_ref().map_or(0, |c| c.lag_state_len());
         self.next.lag = vec![0.0; lags];
+        self.saved.lag = vec![0.0; lags];
         self.start_force = vec![0.0; rows];
         self.force = vec![0.0; rows];
         self.correction = correction;
         self.reform();
+    }
+
+    /// Sets the actuator command δ \[rad\] (a spindle mount; ignored when clamped).
+    pub fn set_delta(&mut self, delta: f64) {
+        self.delta = delta;
     }
 
     /// The correction operators, if any.
@@ -209,18 +332,55 @@ impl ModalNewmark {
     }
 
     fn reform(&mut self) {
-        let d = self
-            .correction
-            .as_ref()
-            .map(|c| c.step_derivative(self.params.dt, BETA_N, GAMMA_N));
-        self.newton = newton_matrix(
-            self.params.dt,
-            &self.c,
-            &self.k,
-            self.jacobians.as_ref(),
-            d.as_deref(),
-        )
-        .lu();
+        let dt = self.params.dt;
+        self.form(dt, false);
+    }
+
+    /// Forms the Newton matrices of a step of `dt` into `self.newton` (or `self.split`):
+    /// J = I + γΔt (C − C_a) + βΔt² (Ω² − K_a) − D, D = ∂ΔQ/∂a⁺ of the correction
+    /// ([`CorrectionOperators::step_derivative_into`]), and in the gap
+    /// J − βΔt² k_θ p pᵀ. Allocation-free.
+    fn form(&mut self, dt: f64, split: bool) {
+        let n = self.k.len();
+        let (g, b) = (GAMMA_N, BETA_N);
+        if let Some(c) = &self.correction {
+            c.step_derivative_into(dt, BETA_N, GAMMA_N, &mut self.step_derivative);
+        }
+        for r in 0..n {
+            for col in 0..n {
+                let i = r * n + col;
+                let diag = if r == col {
+                    1.0 + b * dt * dt * self.k[r]
+                } else {
+                    0.0
+                };
+                let structural = diag + g * dt * self.c[i];
+                let aero = match &self.jacobians {
+                    Some((ka, ca)) => structural - g * dt * ca[i] - b * dt * dt * ka[i],
+                    None => structural,
+                };
+                self.matrix[i] = match self.correction {
+                    Some(_) => aero - self.step_derivative[i],
+                    None => aero,
+                };
+            }
+        }
+        let target = if split {
+            &mut self.split
+        } else {
+            &mut self.newton
+        };
+        target.dt = dt;
+        target.contact.factor(&self.matrix);
+        if let (Some(gap), Some(m)) = (target.gap.as_mut(), &self.mount) {
+            let k = m.actuator.stiffness;
+            for r in 0..n {
+                for col in 0..n {
+                    self.matrix[r * n + col] -= b * dt * dt * k * m.pitch[r] * m.pitch[col];
+                }
+            }
+            gap.factor(&self.matrix);
+        }
     }
 
     /// The convergence-rate factor η carried from step to step (part of the state: a
@@ -283,8 +443,36 @@ impl ModalNewmark {
         r
     }
 
-    /// Consistent acceleration of a state, (I − M_c) a = Q + ΔQ(a = 0) − C v − K x (modal
-    /// mass is the identity; M_c the correction's apparent mass).
+    /// The structural and actuator force C v + Ω² u + k_θ p [D(θ − δ) − θ] into `out`;
+    /// returns the contact state (Contact::Positive for a clamped fin).
+    fn structural(&self, u: &[f64], v: &[f64], out: &mut [f64]) -> Contact {
+        let n = u.len();
+        for i in 0..n {
+            let mut f = self.k[i] * u[i];
+            for (c, v) in self.c[i * n..(i + 1) * n].iter().zip(v) {
+                f += c * v;
+            }
+            out[i] = f;
+        }
+        match &self.mount {
+            Some(m) => {
+                // add_force adds −k_θ p [D − θ], the force on the right-hand side
+                for o in out.iter_mut() {
+                    *o = -*o;
+                }
+                let contact = m.add_force(u, self.delta, None, out);
+                for o in out.iter_mut() {
+                    *o = -*o;
+                }
+                contact
+            }
+            None => Contact::Positive,
+        }
+    }
+
+    /// Consistent acceleration of a state, (I − M_c) a = Q + ΔQ(a = 0) − C v − Ω² x −
+    /// k_θ p [D(θ − δ) − θ] (modal mass is the identity; M_c the correction's apparent
+    /// mass).
     pub fn initial_acceleration(
         &mut self,
         model: &AeroelasticModel,
@@ -293,8 +481,10 @@ impl ModalNewmark {
     ) -> Result<Resultants<f64>, OutOfEnvelope> {
         let r = model.modal_loads(fs, &state.u, &state.v, &mut self.ws)?;
         let n = state.a.len();
-        for i in 0..n {
-            state.a[i] = self.ws.q[i] - self.c[i] * state.v[i] - self.k[i] * state.u[i];
+        let mut s = vec![0.0; n];
+        self.structural(&state.u, &state.v, &mut s);
+        for ((a, q), s) in state.a.iter_mut().zip(&self.ws.q).zip(&s) {
+            *a = q - s;
         }
         if let Some(c) = &self.correction {
             let zero = vec![0.0; n];
@@ -313,39 +503,90 @@ impl ModalNewmark {
     /// Advances `state` by one step; on error `state` (and the rate η) is unchanged. Returns
     /// the sub-iteration count (= load evaluations) and the resultants of the last load
     /// evaluation (module docs), with the correction's at the committed state.
-    /// Allocation-free.
+    ///
+    /// With free-play, a step whose pitch crosses a contact boundary |θ − δ| = g is split
+    /// at the crossing ([`crossing_fraction`] on the cubic Hermite interpolant of θ over the
+    /// step), so that each part has a smooth force law and the method keeps its order
+    /// (up to [`MAX_SPLITS`] parts). Allocation-free.
     pub fn step(
         &mut self,
         model: &AeroelasticModel,
         fs: &FreeStream,
         state: &mut State,
     ) -> Result<(usize, Resultants<f64>), StepError> {
-        let n = state.u.len();
         let dt = self.params.dt;
-        let next = &mut self.next;
+        let Some(zone) = self
+            .mount
+            .as_ref()
+            .map(|m| m.actuator)
+            .filter(|a| a.has_freeplay())
+        else {
+            return self.advance(model, fs, state, dt, false);
+        };
+        let delta = self.delta;
+        let mut saved = std::mem::take(&mut self.saved);
+        let r = step_with_contacts(
+            zone,
+            delta,
+            dt,
+            state,
+            &mut saved,
+            |s: &State| (model.pitch_of(&s.u), model.pitch_of(&s.v)),
+            |s: &mut State, h: f64, split: bool| self.advance(model, fs, s, h, split),
+        );
+        self.saved = saved;
+        r
+    }
+
+    /// One Newmark step of `dt` (the stepper's Δt, or a part of it with `split`).
+    fn advance(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        state: &mut State,
+        dt: f64,
+        split: bool,
+    ) -> Result<(usize, Resultants<f64>), StepError> {
+        if split && self.split.dt != dt {
+            self.form(dt, true);
+        }
+        let n = state.u.len();
         // Linear predictor: one Newton step on the loads linearised about the current state,
         // Q ≈ Q_n + K_a Δx + C_a Δv with Q_n = a_n + C v_n + K x_n − ΔQ_n (the converged
-        // equation of motion), from a⁺ = a_n; the correction ΔQ is linear and taken
+        // equation of motion), from a⁺ = a_n; the correction ΔQ and the actuator are taken
         // exactly. Exact for the LTI part, so the sub-iteration only has to remove the
         // nonlinear remainder. Uses nothing but the state: a restored state continues
         // bitwise.
-        for i in 0..n {
-            let x = state.u[i] + dt * state.v[i] + 0.5 * dt * dt * state.a[i];
-            let v = state.v[i] + dt * state.a[i];
-            next.u[i] = x - state.u[i];
-            next.v[i] = v - state.v[i];
+        {
+            let next = &mut self.next;
+            for i in 0..n {
+                next.u[i] = state.u[i] + dt * state.v[i] + 0.5 * dt * dt * state.a[i];
+                next.v[i] = state.v[i] + dt * state.a[i];
+            }
         }
+        // R(a_n) − R_n: the structure and actuator at the predictor less at the start
+        let (mut s0, mut s1) = (
+            std::mem::take(&mut self.start_force),
+            std::mem::take(&mut self.force),
+        );
+        let rows = n + RESULTANT_ROWS;
+        s0.resize(rows, 0.0);
+        s1.resize(rows, 0.0);
+        self.structural(&state.u, &state.v, &mut s0[..n]);
+        let contact = self.structural(&self.next.u, &self.next.v, &mut s1[..n]);
         for i in 0..n {
-            let mut r = self.c[i] * next.v[i] + self.k[i] * next.u[i];
+            let mut r = s1[i] - s0[i];
             if let Some((ka, ca)) = &self.jacobians {
                 for j in 0..n {
-                    r -= ka[i * n + j] * next.u[j] + ca[i * n + j] * next.v[j];
+                    r -= ka[i * n + j] * (self.next.u[j] - state.u[j])
+                        + ca[i * n + j] * (self.next.v[j] - state.v[j]);
                 }
             }
             self.residual[i] = r;
         }
+        (self.start_force, self.force) = (s0, s1);
         if let Some(c) = &self.correction {
-            // ΔQ(predictor) − ΔQ_n
+            // − (ΔQ(predictor) − ΔQ_n)
             c.force(
                 &state.u,
                 &state.v,
@@ -353,56 +594,68 @@ impl ModalNewmark {
                 &state.lag,
                 &mut self.start_force,
             );
-            for i in 0..n {
-                next.u[i] += state.u[i];
-                next.v[i] += state.v[i];
-            }
-            c.advance_lags(dt, &state.lag, &state.v, &next.v, &mut next.lag);
-            c.force(&next.u, &next.v, &state.a, &next.lag, &mut self.force);
+            c.advance_lags(dt, &state.lag, &state.v, &self.next.v, &mut self.next.lag);
+            c.force(
+                &self.next.u,
+                &self.next.v,
+                &state.a,
+                &self.next.lag,
+                &mut self.force,
+            );
             for i in 0..n {
                 self.residual[i] -= self.force[i] - self.start_force[i];
             }
         }
-        if !self.newton.solve_mut(&mut self.residual) {
+        if !self.solve(contact, split) {
             return Err(StepError::NonFinite);
         }
         for i in 0..n {
-            next.a[i] = state.a[i] - self.residual[i];
+            self.next.a[i] = state.a[i] - self.residual[i];
         }
         let mut previous_rel = f64::NAN;
         for it in 1..=self.params.max_iterations {
             for i in 0..n {
-                (next.u[i], next.v[i]) =
-                    kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
+                (self.next.u[i], self.next.v[i]) =
+                    kinematics(dt, state.u[i], state.v[i], state.a[i], self.next.a[i]);
             }
             let r = model
-                .modal_loads(fs, &next.u, &next.v, &mut self.ws)
+                .modal_loads(fs, &self.next.u, &self.next.v, &mut self.ws)
                 .map_err(StepError::Aerodynamics)?;
             if let Some(c) = &self.correction {
-                c.advance_lags(dt, &state.lag, &state.v, &next.v, &mut next.lag);
-                c.force(&next.u, &next.v, &next.a, &next.lag, &mut self.force);
+                c.advance_lags(dt, &state.lag, &state.v, &self.next.v, &mut self.next.lag);
+                c.force(
+                    &self.next.u,
+                    &self.next.v,
+                    &self.next.a,
+                    &self.next.lag,
+                    &mut self.force,
+                );
             }
             let correction = self.correction.is_some();
+            let mut structural = std::mem::take(&mut self.start_force);
+            let contact = self.structural(&self.next.u, &self.next.v, &mut structural[..n]);
             let mut scale = 0.0;
-            for i in 0..n {
+            for (i, s) in structural.iter().enumerate().take(n) {
                 let q = if correction {
                     self.ws.q[i] + self.force[i]
                 } else {
                     self.ws.q[i]
                 };
-                self.residual[i] = next.a[i] + self.c[i] * next.v[i] + self.k[i] * next.u[i] - q;
-                scale += next.a[i] * next.a[i] + (self.k[i] * next.u[i]).powi(2) + q * q;
+                let a = self.next.a[i];
+                self.residual[i] = a + s - q;
+                scale += a * a + (self.k[i] * self.next.u[i]).powi(2) + q * q;
             }
-            if !self.newton.solve_mut(&mut self.residual) {
+            self.start_force = structural;
+            if !self.solve(contact, split) {
                 return Err(StepError::NonFinite);
             }
             let mut update = 0.0;
             for i in 0..n {
-                next.a[i] -= self.residual[i];
+                self.next.a[i] -= self.residual[i];
                 update += self.residual[i] * self.residual[i];
             }
             let rel = (update / scale.max(f64::MIN_POSITIVE)).sqrt();
-            if !rel.is_finite() || !next.a.iter().all(|a| a.is_finite()) {
+            if !rel.is_finite() || !self.next.a.iter().all(|a| a.is_finite()) {
                 return Err(StepError::NonFinite);
             }
             // Error estimate of the updated iterate, η‖δ_k‖ (module docs).
@@ -449,6 +702,101 @@ impl ModalNewmark {
             relative_update: f64::NAN,
         })
     }
+
+    /// Solves the Newton system for `self.residual` in place with the matrix of the contact
+    /// state.
+    fn solve(&mut self, contact: Contact, split: bool) -> bool {
+        let m = if split { &self.split } else { &self.newton };
+        let lu = match (&m.gap, contact) {
+            (Some(gap), Contact::Gap) => gap,
+            _ => &m.contact,
+        };
+        lu.solve(&mut self.residual)
+    }
+}
+
+/// Accuracy, relative to the free-play half-width g, to which a part of a step split at a
+/// free-play contact ends on the contact boundary (the energy a kink left inside a step
+/// adds is of the order of k_θ times the square of the overshoot: negligible at this).
+const CONTACT_TOLERANCE: f64 = 1e-10;
+
+/// One step of `dt` by `advance` (a state, a step length, whether it is a part of the
+/// stepper's Δt), split where the pitch θ crosses a contact boundary |θ − δ| = g of the
+/// dead zone `zone`, so that every part has one smooth force law: the step is taken whole;
+/// if its end lies in another contact state than its start, it is redone up to the first
+/// crossing, located from the cubic Hermite interpolant of (θ, θ̇) over the step and
+/// refined by Newton's method on the end point of the redone part, d(θ − δ)/dτ = θ̇ Δt
+/// (bisection if it leaves the bracket), until it lies on the boundary to
+/// [`CONTACT_TOLERANCE`] × g; then the rest of the step follows, up to [`MAX_SPLITS`]
+/// parts. A start on a boundary counts as the state it moves into. `saved` is scratch. On
+/// error `state` is undefined (the caller's copy is unchanged:
+/// [`crate::coupling::simulation::Simulation::advance`] is transactional).
+fn step_with_contacts<R>(
+    zone: DeadZone,
+    delta: f64,
+    dt: f64,
+    state: &mut State,
+    saved: &mut State,
+    pitch: impl Fn(&State) -> (f64, f64),
+    mut advance: impl FnMut(&mut State, f64, bool) -> Result<(usize, R), StepError>,
+) -> Result<(usize, R), StepError> {
+    let copy = |to: &mut State, from: &State| {
+        to.u.copy_from_slice(&from.u);
+        to.v.copy_from_slice(&from.v);
+        to.a.copy_from_slice(&from.a);
+        to.lag.copy_from_slice(&from.lag);
+    };
+    if saved.u.len() != state.u.len() || saved.lag.len() != state.lag.len() {
+        *saved = state.clone();
+    }
+    let g = zone.freeplay;
+    let tolerance = CONTACT_TOLERANCE * g;
+    let mut remaining = dt;
+    let mut total = 0;
+    for part in 0..MAX_SPLITS {
+        copy(saved, state);
+        let (it, r) = advance(state, remaining, remaining != dt)?;
+        total += it;
+        let ((theta0, rate0), (theta1, rate1)) = (pitch(saved), pitch(state));
+        // a start on a boundary is in the state it moves into
+        let e0 = theta0 - delta + 2.0 * tolerance * rate0.signum();
+        let (c0, c1) = (zone.contact(e0), zone.contact(theta1 - delta));
+        let level = match (c0, c1) {
+            _ if c0 == c1 || part + 1 == MAX_SPLITS => return Ok((total, r)),
+            (Contact::Positive, _) => g,
+            (Contact::Negative, _) => -g,
+            (Contact::Gap, Contact::Positive) => g,
+            (Contact::Gap, _) => -g,
+        };
+        let Some(mut tau) =
+            crossing_fraction((theta0, rate0), (theta1, rate1), remaining, delta, level)
+        else {
+            return Ok((total, r));
+        };
+        let f0 = theta0 - delta - level;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..12 {
+            copy(state, saved);
+            let (it, _) = advance(state, tau * remaining, true)?;
+            total += it;
+            let (theta, rate) = pitch(state);
+            let f = theta - delta - level;
+            if f.abs() <= tolerance {
+                break;
+            }
+            if (f > 0.0) == (f0 > 0.0) {
+                lo = tau;
+            } else {
+                hi = tau;
+            }
+            tau -= f / (rate * remaining);
+            if !(tau > lo && tau < hi) {
+                tau = 0.5 * (lo + hi);
+            }
+        }
+        remaining -= tau * remaining;
+    }
+    advance(state, remaining, true).map(|(it, r)| (total + it, r))
 }
 
 /// Newmark kinematics of one coordinate: (u⁺, v⁺) from (u, v, a) and the new acceleration,
@@ -462,43 +810,22 @@ fn kinematics(dt: f64, u: f64, v: f64, a: f64, a_new: f64) -> (f64, f64) {
     )
 }
 
-/// J = I + γΔt (C − C_a) + βΔt² (Ω² − K_a) − D, D = ∂ΔQ/∂a⁺ of the correction
-/// ([`CorrectionOperators::step_derivative`]).
-fn newton_matrix(
-    dt: f64,
-    c: &[f64],
-    k: &[f64],
-    jacobians: Option<&(Vec<f64>, Vec<f64>)>,
-    correction: Option<&[f64]>,
-) -> DMatrix<f64> {
-    let n = c.len();
-    let (g, b) = (GAMMA_N, BETA_N);
-    DMatrix::from_fn(n, n, |r, col| {
-        let diag = if r == col {
-            1.0 + g * dt * c[r] + b * dt * dt * k[r]
-        } else {
-            0.0
-        };
-        let structural = match jacobians {
-            Some((ka, ca)) => diag - g * dt * ca[r * n + col] - b * dt * dt * ka[r * n + col],
-            None => diag,
-        };
-        match correction {
-            Some(d) => structural - d[r * n + col],
-            None => structural,
-        }
-    })
-}
-
 /// Full-order Newmark stepper (all free DOF, sparse).
 #[derive(Clone, Debug)]
 pub struct FullNewmark {
     pub params: NewmarkParams,
-    factor: SpdFactor,
+    /// The step matrices of Δt, and of the part of a step split at a free-play contact.
+    factors: StepFactors,
+    split: StepFactors,
+    /// Stiffness (the in-gap K of a spindle: without the actuator spring).
     stiffness: SymmetricMatrix,
     mass: Vec<f64>,
+    actuator: Option<FullActuator>,
+    /// Actuator command δ \[rad\].
+    delta: f64,
     loads: NodalLoads,
     next: State,
+    saved: State,
     /// ũ, K ũ, the damping force C v⁺ and the nodal forces F [m, N, N, N] (free DOF).
     pred: Vec<f64>,
     k_pred: Vec<f64>,
@@ -590,17 +917,19 @@ impl ProjectedCorrection {
     }
 }
 
-/// The aerodynamic forces on the free DOF of the full-order model.
+/// The aerodynamic forces on the DOF of the full-order model.
 #[derive(Clone, Debug)]
 struct NodalLoads {
     ws: AeroWorkspace<f64>,
-    /// Nodal w \[m\] and ẇ [m/s] of every node (0 on the clamp).
+    /// Nodal w \[m\] and ẇ [m/s] of every node (0 on the clamp; the spindle's root follows
+    /// its pitch).
     w: Vec<f64>,
     wdot: Vec<f64>,
 }
 
 impl NodalLoads {
-    /// Nodal forces F(u, v) on the w DOF into `out` (0 elsewhere) and the resultants.
+    /// Nodal forces F(u, v) into `out` (on the w DOF; the spindle's root share on the pitch
+    /// DOF, [`StructuralModel::node_dof`]) and the resultants.
     fn evaluate(
         &mut self,
         model: &AeroelasticModel,
@@ -609,11 +938,11 @@ impl NodalLoads {
         v: &[f64],
         out: &mut [f64],
     ) -> Result<Resultants<f64>, OutOfEnvelope> {
-        let mesh = &model.structure.mesh;
+        let s = &model.structure;
+        let mesh = &s.mesh;
         for (node, (w, wdot)) in self.w.iter_mut().zip(&mut self.wdot).enumerate() {
-            let r = mesh.free_dof(node, 0);
-            *w = r.map_or(0.0, |r| u[r]);
-            *wdot = r.map_or(0.0, |r| v[r]);
+            *w = s.node_w(node, u);
+            *wdot = s.node_w(node, v);
         }
         let res = model.aero.evaluate(fs, &self.w, &self.wdot, &mut self.ws)?;
         out.iter_mut().for_each(|f| *f = 0.0);
@@ -623,13 +952,24 @@ impl NodalLoads {
                 out[r] = *f;
             }
         }
+        if s.pitch_dof.is_some() {
+            for (i, f) in self.ws.root_forces.iter().enumerate() {
+                if let Some((r, c)) = s.node_dof(i, 0) {
+                    out[r] += c * f;
+                }
+            }
+        }
         Ok(res)
     }
 }
 
-/// Modal structural damping force C v = M Φ diag(2ζω) Φᵀ M v \[N\] into `out` (overwritten).
+/// Structural damping force C v \[N\] into `out` (overwritten): the modal damping
+/// M Φ diag(2ζω) Φᵀ M v, and the hinge damping c_θ θ̇ of a spindle on its pitch DOF.
 fn damping_force(model: &AeroelasticModel, zeta: f64, mass: &[f64], v: &[f64], out: &mut [f64]) {
     out.iter_mut().for_each(|o| *o = 0.0);
+    if let (Some(p), Some(s)) = (model.structure.pitch_dof, model.structure.spindle) {
+        out[p] = s.hinge_damping * v[p];
+    }
     if zeta == 0.0 {
         return;
     }
@@ -649,26 +989,74 @@ fn damping_force(model: &AeroelasticModel, zeta: f64, mass: &[f64], v: &[f64], o
     }
 }
 
+/// The spindle's actuator on the full-order pitch DOF.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FullActuator {
+    pitch_dof: usize,
+    dead_zone: DeadZone,
+}
+
+/// The step matrices M + βΔt² K of one step length, factorised: with the actuator spring
+/// (contact; the clamped fin's only one) and without it (in the gap of a free-play spindle).
+#[derive(Clone, Debug)]
+struct StepFactors {
+    dt: f64,
+    contact: SpdFactor,
+    gap: Option<SpdFactor>,
+}
+
+impl StepFactors {
+    fn new(model: &AeroelasticModel, dt: f64, freeplay: bool) -> Result<Self, StepError> {
+        let s = &model.structure;
+        let b = BETA_N * dt * dt;
+        let factor = |k: &SymmetricMatrix| {
+            SpdFactor::new(&SymmetricMatrix::combine(b, k, 0.0, k).plus_diagonal(&s.mass))
+                .map_err(|_| StepError::NonFinite)
+        };
+        Ok(Self {
+            dt,
+            contact: factor(&s.contact_stiffness())?,
+            gap: if freeplay {
+                Some(factor(&s.stiffness)?)
+            } else {
+                None
+            },
+        })
+    }
+}
+
 impl FullNewmark {
     pub fn new(model: &AeroelasticModel, params: NewmarkParams) -> Result<Self, StepError> {
         let s = &model.structure;
-        let b = BETA_N * params.dt * params.dt;
-        let scaled =
-            SymmetricMatrix::combine(b, &s.stiffness, 0.0, &s.stiffness).plus_diagonal(&s.mass);
-        let factor = SpdFactor::new(&scaled).map_err(|_| StepError::NonFinite)?;
+        let actuator = match (s.pitch_dof, s.spindle) {
+            (Some(pitch_dof), Some(sp)) => Some(FullActuator {
+                pitch_dof,
+                dead_zone: DeadZone {
+                    stiffness: sp.hinge_stiffness,
+                    freeplay: sp.freeplay,
+                },
+            }),
+            _ => None,
+        };
+        let freeplay = actuator.is_some_and(|a| a.dead_zone.has_freeplay());
+        let factors = StepFactors::new(model, params.dt, freeplay)?;
         let n = s.dof_count();
         let nodes = s.mesh.node_count();
         Ok(Self {
             params,
-            factor,
+            split: factors.clone(),
+            factors,
             stiffness: s.stiffness.clone(),
             mass: s.mass.clone(),
+            actuator,
+            delta: 0.0,
             loads: NodalLoads {
                 ws: model.aero.workspace(),
                 w: vec![0.0; nodes],
                 wdot: vec![0.0; nodes],
             },
             next: State::zeros(n),
+            saved: State::zeros(n),
             pred: vec![0.0; n],
             k_pred: vec![0.0; n],
             damping: vec![0.0; n],
@@ -686,12 +1074,35 @@ impl FullNewmark {
 
     /// Replaces the correction operators (a new flight condition).
     pub fn set_correction(&mut self, correction: Option<CorrectionOperators>) {
-        self.next.lag = vec![0.0; correction.as_ref().map_or(0, |c| c.lag_state_len())];
+        let lags = correction.as_ref().map_or(0, |c| c.lag_state_len());
+        self.next.lag = vec![0.0; lags];
+        self.saved.lag = vec![0.0; lags];
         self.correction = correction.map(ProjectedCorrection::new);
     }
 
-    /// Consistent initial acceleration M a = F + M Φ ΔQ − C v − K u; the correction's
-    /// apparent mass acts on the modal part p̈ = Φᵀ M a, solved exactly:
+    /// Sets the actuator command δ \[rad\] (a spindle mount; ignored when clamped).
+    pub fn set_delta(&mut self, delta: f64) {
+        self.delta = delta;
+    }
+
+    /// Changes the time step (refactorises the step matrices).
+    pub fn set_dt(&mut self, model: &AeroelasticModel, dt: f64) -> Result<(), StepError> {
+        self.factors = StepFactors::new(model, dt, self.factors.gap.is_some())?;
+        self.params.dt = dt;
+        Ok(())
+    }
+
+    /// The actuator force −k_θ D(θ − δ) on the pitch DOF, added into `out` (nothing for the
+    /// clamped fin).
+    fn add_actuator(&self, u: &[f64], out: &mut [f64]) {
+        if let Some(a) = &self.actuator {
+            out[a.pitch_dof] -=
+                a.dead_zone.stiffness * a.dead_zone.deflection(u[a.pitch_dof] - self.delta);
+        }
+    }
+
+    /// Consistent initial acceleration M a = F + M Φ ΔQ − C v − K u − k_θ D(θ − δ) e_θ; the
+    /// correction's apparent mass acts on the modal part p̈ = Φᵀ M a, solved exactly:
     /// a = a₀ + Φ (p̈ − Φᵀ M a₀), (I − M_c) p̈ = Φᵀ M a₀, a₀ from ΔQ at p̈ = 0.
     pub fn initial_acceleration(
         &mut self,
@@ -716,6 +1127,9 @@ impl FullNewmark {
                 &mut self.forces,
             );
         }
+        let mut forces = std::mem::take(&mut self.forces);
+        self.add_actuator(&state.u, &mut forces);
+        self.forces = forces;
         for (i, a) in state.a.iter_mut().enumerate() {
             *a = (self.forces[i] - self.k_pred[i] - self.damping[i]) / self.mass[i];
         }
@@ -749,18 +1163,54 @@ impl FullNewmark {
         Ok(r)
     }
 
-    /// Advances `state` by one step; on error `state` is unchanged. Allocation-free.
+    /// Advances `state` by one step; on error `state` is unchanged. A step whose pitch
+    /// crosses a free-play contact boundary is split at the crossing, as in
+    /// [`ModalNewmark::step`]. Allocation-free (but for the step matrices of a split part).
     pub fn step(
         &mut self,
         model: &AeroelasticModel,
         fs: &FreeStream,
         state: &mut State,
     ) -> Result<(usize, Resultants<f64>), StepError> {
-        let (dt, g, b) = (self.params.dt, GAMMA_N, BETA_N);
+        let dt = self.params.dt;
+        let Some(act) = self.actuator.filter(|a| a.dead_zone.has_freeplay()) else {
+            return self.advance(model, fs, state, dt, false);
+        };
+        let p = act.pitch_dof;
+        let delta = self.delta;
+        let mut saved = std::mem::take(&mut self.saved);
+        let r = step_with_contacts(
+            act.dead_zone,
+            delta,
+            dt,
+            state,
+            &mut saved,
+            |s: &State| (s.u[p], s.v[p]),
+            |s: &mut State, h: f64, split: bool| self.advance(model, fs, s, h, split),
+        );
+        self.saved = saved;
+        r
+    }
+
+    /// One step of `dt` (the stepper's Δt, or a part of it with `split`).
+    fn advance(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        state: &mut State,
+        dt: f64,
+        split: bool,
+    ) -> Result<(usize, Resultants<f64>), StepError> {
+        if split && self.split.dt != dt {
+            let freeplay = self.factors.gap.is_some();
+            self.split = StepFactors::new(model, dt, freeplay)?;
+        }
+        let (g, b) = (GAMMA_N, BETA_N);
         let zeta = self.params.structural_damping;
         for (i, p) in self.pred.iter_mut().enumerate() {
             *p = state.u[i] + dt * state.v[i] + (0.5 - b) * dt * dt * state.a[i];
         }
+        // K ũ with the in-gap K; the actuator spring is added per iterate by its state
         self.stiffness.mul_vec(&self.pred, &mut self.k_pred);
         let next = &mut self.next;
         next.a.copy_from_slice(&state.a);
@@ -787,11 +1237,37 @@ impl FullNewmark {
                 );
             }
             damping_force(model, zeta, &self.mass, &next.v, &mut self.damping);
-            // The fixed point (M + βΔt²K) a⁺ = F − C v⁺ − K ũ, solved in place in `forces`.
+            // The fixed point (M + βΔt²K_s) a⁺ = F − C v⁺ − K_s ũ + f_s, solved in place in
+            // `forces`: K_s with the actuator spring in contact and its constant part
+            // f_s = k_θ (δ ± g) e_θ, K_s = K in the gap (exact for the dead zone).
             for (i, f) in self.forces.iter_mut().enumerate() {
                 *f -= self.damping[i] + self.k_pred[i];
             }
-            self.factor.solve_in_place(&mut self.forces);
+            let mut in_gap = false;
+            if let Some(a) = self.actuator {
+                let p = a.pitch_dof;
+                let zone = a.dead_zone;
+                let contact = zone.contact(next.u[p] - self.delta);
+                in_gap = contact == Contact::Gap && self.factors.gap.is_some();
+                if !in_gap {
+                    let shift = match contact {
+                        Contact::Positive => zone.freeplay,
+                        Contact::Negative => -zone.freeplay,
+                        Contact::Gap => 0.0,
+                    };
+                    self.forces[p] += zone.stiffness * (self.delta + shift - self.pred[p]);
+                }
+            }
+            let factors = if split {
+                &mut self.split
+            } else {
+                &mut self.factors
+            };
+            let factor = match (&mut factors.gap, in_gap) {
+                (Some(gap), true) => gap,
+                _ => &mut factors.contact,
+            };
+            factor.solve_in_place(&mut self.forces);
             let (mut update, mut scale) = (0.0, 0.0);
             for ((a_new, a), m) in self.forces.iter().zip(&mut next.a).zip(&self.mass) {
                 update += (a_new - *a).powi(2) * m;

@@ -8,7 +8,7 @@
 //! linearised analysis at the current Mach number and incidence, recomputed only when
 //! those move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`].
 
-use super::aeroelastic::AeroelasticModel;
+use super::aeroelastic::{AeroelasticModel, ModalTerms};
 use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
 use super::equilibrium::{
     full_equilibrium, modal_coordinates, EquilibriumError, EquilibriumParams,
@@ -93,6 +93,21 @@ pub struct Inputs {
     pub q: f64,
     /// Incidence \[rad\].
     pub alpha: f64,
+    /// Commanded fin deflection δ \[rad\] (the actuator's command of a spindle-mounted fin;
+    /// ignored by a clamped one).
+    pub delta: f64,
+}
+
+impl Inputs {
+    /// A flight condition without actuator command (δ = 0).
+    pub fn new(mach: f64, q: f64, alpha: f64) -> Self {
+        Self {
+            mach,
+            q,
+            alpha,
+            delta: 0.0,
+        }
+    }
 }
 
 /// Flutter outputs at the current Mach number and incidence.
@@ -112,6 +127,9 @@ pub struct FlutterOutputs {
     pub zw_margin: f64,
     /// Smallest aeroelastic damping ratio at the current q.
     pub min_damping_ratio: f64,
+    /// Free-play limit-cycle amplitude of the fin rotation at the current inputs \[rad\]
+    /// (describing function; the largest stable one, 0 when none or without free-play).
+    pub lco_amplitude: f64,
 }
 
 /// Everything a user reads at a communication point.
@@ -124,6 +142,10 @@ pub struct Outputs {
     pub tip_twist: f64,
     pub hinge_moment: f64,
     pub coefficients: Coefficients,
+    /// Pitch θ of a spindle-mounted fin \[rad\] (0 when clamped).
+    pub fin_rotation: f64,
+    /// Actuator moment on the fin −k_θ D(θ − δ) − c_θ θ̇ [N·m] (0 when clamped).
+    pub actuator_moment: f64,
     /// Modal coordinates.
     pub x: Vec<f64>,
 }
@@ -138,6 +160,8 @@ impl Outputs {
             self.tip_te_deflection,
             self.tip_twist,
             self.hinge_moment,
+            self.fin_rotation,
+            self.actuator_moment,
             c.cn,
             c.ca,
             c.cm,
@@ -369,7 +393,11 @@ impl Simulation {
                 let lin = linearise(
                     &model,
                     &fs,
-                    ops.as_ref(),
+                    ModalTerms {
+                        correction: ops.as_ref(),
+                        delta: inputs.delta,
+                        actuator_stiffness: None,
+                    },
                     &zeros,
                     settings.structural_damping,
                     eq_params,
@@ -383,6 +411,7 @@ impl Simulation {
                 let mut modal =
                     ModalNewmark::new(&model, params, Some((&lin.equilibrium.k_aero, &lin.c_aero)))
                         .with_correction(ops.clone());
+                modal.set_delta(inputs.delta);
                 let resultants = modal
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -397,8 +426,17 @@ impl Simulation {
                 let ndof = model.structure.dof_count();
                 let mut state = State::with_lags(ndof, lags);
                 if settings.start_at_equilibrium {
-                    let eq = full_equilibrium(&model, &fs, ops.as_ref(), eq_params)
-                        .map_err(SimulationError::Equilibrium)?;
+                    let eq = full_equilibrium(
+                        &model,
+                        &fs,
+                        ModalTerms {
+                            correction: ops.as_ref(),
+                            delta: inputs.delta,
+                            actuator_stiffness: None,
+                        },
+                        eq_params,
+                    )
+                    .map_err(SimulationError::Equilibrium)?;
                     state.u = eq.u;
                 }
                 let k = settings.perturb_mode - 1;
@@ -411,6 +449,7 @@ impl Simulation {
                 let mut full = FullNewmark::new(&model, params)
                     .map_err(|error| SimulationError::Step { time: 0.0, error })?
                     .with_correction(ops.clone());
+                full.set_delta(inputs.delta);
                 let resultants = full
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -494,6 +533,12 @@ impl Simulation {
             }
         }
         let ops = self.operators();
+        let delta = self.inputs.delta;
+        let terms = ModalTerms {
+            correction: ops.as_ref(),
+            delta,
+            actuator_stiffness: None,
+        };
         match &mut self.stepper {
             Stepper::Modal(modal) => {
                 // The Newton matrix only sets the convergence rate, not the answer: its
@@ -504,7 +549,7 @@ impl Simulation {
                     let lin = linearise(
                         &self.model,
                         &self.fs,
-                        ops.as_ref(),
+                        terms,
                         &self.state.u,
                         self.settings.structural_damping,
                         EquilibriumParams::default(),
@@ -517,7 +562,8 @@ impl Simulation {
                     );
                     self.stepper_inputs = self.inputs;
                 }
-                modal.set_correction(ops);
+                modal.set_delta(delta);
+                modal.set_correction(ops.clone());
                 self.resultants = modal
                     .resultants(&self.model, &self.fs, &self.state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -526,7 +572,7 @@ impl Simulation {
                 let lin = linearise(
                     &self.model,
                     &self.fs,
-                    ops.as_ref(),
+                    terms,
                     &self.state.u,
                     self.settings.structural_damping,
                     EquilibriumParams::default(),
@@ -537,7 +583,8 @@ impl Simulation {
                 self.resultants = self.linear_resultants(&self.stepper, &self.state)?;
             }
             Stepper::Full(full) => {
-                full.set_correction(ops);
+                full.set_delta(delta);
+                full.set_correction(ops.clone());
                 let mut probe = self.state.clone();
                 self.resultants = full
                     .initial_acceleration(&self.model, &self.fs, &mut probe)
@@ -545,6 +592,16 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    /// The terms beside SE/LPT at the current inputs: the correction's operators `ops`, the
+    /// actuator command.
+    fn terms<'a>(&self, ops: Option<&'a CorrectionOperators>) -> ModalTerms<'a> {
+        ModalTerms {
+            correction: ops,
+            delta: self.inputs.delta,
+            actuator_stiffness: None,
+        }
     }
 
     /// The correction's operators at the current flight condition.
@@ -612,14 +669,7 @@ impl Simulation {
                 }
                 Stepper::Full(f) => {
                     if f.params.dt != sub {
-                        **f = FullNewmark::new(
-                            &self.model,
-                            NewmarkParams {
-                                dt: sub,
-                                ..f.params
-                            },
-                        )
-                        .map_err(fail)?;
+                        f.set_dt(&self.model, sub).map_err(fail)?;
                     }
                     resultants = f
                         .step(&self.model, &self.fs, &mut trial_state)
@@ -628,10 +678,11 @@ impl Simulation {
                 }
                 Stepper::Linear(l) => {
                     if l.dt != sub {
+                        let ops = self.operators();
                         let lin = linearise(
                             &self.model,
                             &self.fs,
-                            self.operators().as_ref(),
+                            self.terms(ops.as_ref()),
                             &l.x_eq,
                             self.settings.structural_damping,
                             EquilibriumParams::default(),
@@ -691,6 +742,18 @@ impl Simulation {
     /// The outputs at the current time.
     pub fn outputs(&self) -> Outputs {
         let x = self.modal_displacements();
+        let (theta, rate) = match (&self.stepper, self.model.structure.pitch_dof) {
+            (Stepper::Full(_), Some(p)) => (self.state.u[p], self.state.v[p]),
+            _ => (
+                self.model.pitch_of(&self.state.u),
+                self.model.pitch_of(&self.state.v),
+            ),
+        };
+        let actuator_moment = self
+            .model
+            .mount
+            .as_ref()
+            .map_or(0.0, |m| m.moment(theta, rate, self.inputs.delta));
         let tip = match self.stepper {
             Stepper::Full(_) => {
                 let mesh = &self.model.structure.mesh;
@@ -716,6 +779,8 @@ impl Simulation {
             tip_twist: tip.twist,
             hinge_moment: self.resultants.hinge_moment,
             coefficients: self.model.aero.coefficients(&self.fs, &self.resultants),
+            fin_rotation: theta,
+            actuator_moment,
             x,
         }
     }
@@ -769,10 +834,11 @@ impl Simulation {
             _ => {
                 // From the undeformed fin, so the result is a function of the inputs
                 // alone, whatever the state or the history of reads.
+                let ops = self.operators();
                 let lin = linearise(
                     &self.model,
                     &self.fs,
-                    self.operators().as_ref(),
+                    self.terms(ops.as_ref()),
                     &vec![0.0; self.model.mode_count()],
                     self.settings.structural_damping,
                     EquilibriumParams::default(),
@@ -803,6 +869,7 @@ impl Simulation {
             frequency_hz: summary.frequency_hz,
             zw_margin,
             min_damping_ratio,
+            lco_amplitude: 0.0,
         })
     }
 }
@@ -816,11 +883,13 @@ impl Simulation {
             self.inputs.mach,
             self.inputs.q,
             self.inputs.alpha,
+            self.inputs.delta,
         ]);
         out.extend([
             self.stepper_inputs.mach,
             self.stepper_inputs.q,
             self.stepper_inputs.alpha,
+            self.stepper_inputs.delta,
         ]);
         out.extend(
             self.state
@@ -845,8 +914,8 @@ impl Simulation {
             }
         }
         match self.stability {
-            None => out.extend([0.0; 6]),
-            Some((i, zw, d)) => out.extend([1.0, i.mach, i.q, i.alpha, zw, d]),
+            None => out.extend([0.0; 7]),
+            Some((i, zw, d)) => out.extend([1.0, i.mach, i.q, i.alpha, i.delta, zw, d]),
         }
         match &self.stepper {
             Stepper::Modal(m) => {
@@ -881,17 +950,19 @@ impl Simulation {
             pos += k;
             Ok(v)
         };
-        let head = take(7)?;
+        let head = take(9)?;
         let time = head[0];
         let inputs = Inputs {
             mach: head[1],
             q: head[2],
             alpha: head[3],
+            delta: head[4],
         };
         let stepper_inputs = Inputs {
-            mach: head[4],
-            q: head[5],
-            alpha: head[6],
+            mach: head[5],
+            q: head[6],
+            alpha: head[7],
+            delta: head[8],
         };
         let len = self.state.u.len();
         let state = State {
@@ -932,15 +1003,16 @@ impl Simulation {
                 frequency_hz: f[4],
             },
         ));
-        let st = take(6)?;
+        let st = take(7)?;
         let stability = (st[0] == 1.0).then_some((
             Inputs {
                 mach: st[1],
                 q: st[2],
                 alpha: st[3],
+                delta: st[4],
             },
-            st[4],
             st[5],
+            st[6],
         ));
         let fs = free_stream(&self.settings, inputs)
             .map_err(|_| "simulation state has an invalid flight condition")?;
@@ -969,15 +1041,16 @@ impl Simulation {
                 )
                 .with_correction(ops);
                 stepper.set_rate(rate);
+                stepper.set_delta(inputs.delta);
                 Stepper::Modal(stepper)
             }
             Stepper::Full(f) => {
                 let params = NewmarkParams { dt, ..f.params };
-                Stepper::Full(Box::new(
-                    FullNewmark::new(&self.model, params)
-                        .map_err(|_| "cannot factorise the full-order step matrix")?
-                        .with_correction(ops),
-                ))
+                let mut full = FullNewmark::new(&self.model, params)
+                    .map_err(|_| "cannot factorise the full-order step matrix")?
+                    .with_correction(ops);
+                full.set_delta(inputs.delta);
+                Stepper::Full(Box::new(full))
             }
             Stepper::Linear(l) => {
                 let size = l.transition.nrows();

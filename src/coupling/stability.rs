@@ -17,10 +17,8 @@
 //! physics.md is the project's physics specification, kept outside this repository (see
 //! the README, "Method").
 
-use super::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
-use super::correction::{
-    CorrectionError, CorrectionOperators, HarmonicCorrection, ModalCorrection,
-};
+use super::aeroelastic::{AeroelasticModel, ModalTerms, D8, DUAL_WIDTH};
+use super::correction::{CorrectionError, HarmonicCorrection, ModalCorrection};
 use super::eigen::{eigen, Eigen, EigenError};
 use super::equilibrium::{
     modal_equilibrium, EquilibriumError, EquilibriumParams, ModalEquilibrium,
@@ -139,17 +137,20 @@ impl fmt::Display for StabilityError {
 impl std::error::Error for StabilityError {}
 
 /// Linearises about the static equilibrium at `fs` (found from `x0` by Newton), with the
-/// lifting-surface correction's operators at `fs` if given.
+/// lifting-surface correction's operators at `fs` if given, and a spindle's actuator on the
+/// piece of the dead zone the equilibrium lies on (the contact state, or the gap when
+/// |θ − δ| < g), or the linear spring `terms.actuator_stiffness`.
 pub fn linearise(
     model: &AeroelasticModel,
     fs: &FreeStream,
-    correction: Option<&CorrectionOperators>,
+    terms: ModalTerms,
     x0: &[f64],
     structural_damping: f64,
     params: EquilibriumParams,
 ) -> Result<Linearisation, EquilibriumError> {
     let n = model.mode_count();
-    let eq = modal_equilibrium(model, fs, correction, x0, params)?;
+    let correction = terms.correction;
+    let eq = modal_equilibrium(model, fs, terms, x0, params)?;
     // K_aero at x_e is the equilibrium's own (its final dual pass is at x_e, the pass that
     // `jacobians` would repeat: the same numbers): only C_aero needs evaluating, in ⌈n/8⌉
     // velocity-only passes instead of ⌈2n/8⌉ (equal to round-off: the constant-input path
@@ -157,6 +158,13 @@ pub fn linearise(
     let k_aero = &eq.k_aero;
     let c_aero = damping_jacobian(model, fs, &eq.x).map_err(EquilibriumError::Aerodynamics)?;
     let w = model.omega();
+    let actuator = model.mount.as_ref().map(|m| {
+        m.stiffness(
+            model.pitch_of(&eq.x) - terms.delta,
+            terms.actuator_stiffness,
+        )
+    });
+    let structural = model.modal_damping(structural_damping);
     let mut stiffness = vec![0.0; n * n];
     let mut damping = vec![0.0; n * n];
     let mut mass = vec![0.0; n * n];
@@ -167,13 +175,9 @@ pub fn linearise(
             let (kc, cc, mc) = correction.map_or((0.0, 0.0, 0.0), |k| {
                 (k.stiffness[i], k.damping[i], k.mass[i])
             });
-            stiffness[i] = if diag { w_r * w_r } else { 0.0 } - k_aero[i] - kc;
-            damping[i] = if diag {
-                2.0 * structural_damping * w_r
-            } else {
-                0.0
-            } - c_aero[i]
-                - cc;
+            let ka = actuator.as_ref().map_or(0.0, |k| k[i]);
+            stiffness[i] = if diag { w_r * w_r } else { 0.0 } + ka - k_aero[i] - kc;
+            damping[i] = structural[i] - c_aero[i] - cc;
             mass[i] = f64::from(u8::from(diag)) - mc;
         }
     }
@@ -398,6 +402,11 @@ pub struct FlutterParams {
     /// How the modes at each q are found (eigenvalues of the state matrix, or the p-k
     /// iteration on the harmonic lifting-surface forces).
     pub method: FlutterMethod,
+    /// The actuator command δ \[rad\] of a spindle-mounted fin (its static equilibrium).
+    pub delta: f64,
+    /// A linear actuator spring k_e [N·m/rad] in place of the dead zone (the describing
+    /// function); None: the actuator linearised on the piece of its equilibrium.
+    pub actuator_stiffness: Option<f64>,
 }
 
 /// How the flutter analysis finds the aeroelastic modes at one q.
@@ -425,6 +434,8 @@ impl Default for FlutterParams {
             static_temperature: None,
             equilibrium: EquilibriumParams::default(),
             method: FlutterMethod::Eigen,
+            delta: 0.0,
+            actuator_stiffness: None,
         }
     }
 }
@@ -545,7 +556,11 @@ impl<'a> FlutterAnalysis<'a> {
         linearise(
             self.model,
             &fs,
-            ops.as_ref(),
+            ModalTerms {
+                correction: ops.as_ref(),
+                delta: self.params.delta,
+                actuator_stiffness: self.params.actuator_stiffness,
+            },
             x0,
             self.params.structural_damping,
             self.params.equilibrium,
@@ -1358,7 +1373,7 @@ mod tests {
             let lin = linearise(
                 &model,
                 &fs,
-                None,
+                ModalTerms::default(),
                 &vec![0.0; n],
                 0.01,
                 EquilibriumParams::default(),
@@ -1405,7 +1420,7 @@ mod tests {
         let mut lin = linearise(
             &model,
             &fs,
-            None,
+            ModalTerms::default(),
             &[0.0; 4],
             0.0,
             EquilibriumParams::default(),

@@ -257,6 +257,34 @@ pub static UNITS: &[UnitDefinition] = &[
         },
     ),
     unit(
+        "N.m/rad",
+        BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -2,
+            rad: -1,
+            ..BaseUnit::ONE
+        },
+    ),
+    unit(
+        "N.m.s/rad",
+        BaseUnit {
+            kg: 1,
+            m: 2,
+            s: -1,
+            rad: -1,
+            ..BaseUnit::ONE
+        },
+    ),
+    unit(
+        "kg.m2",
+        BaseUnit {
+            kg: 1,
+            m: 2,
+            ..BaseUnit::ONE
+        },
+    ),
+    unit(
         "kg/m3",
         BaseUnit {
             kg: 1,
@@ -278,7 +306,6 @@ pub static UNITS: &[UnitDefinition] = &[
     },
 ];
 
-/// `<DefaultExperiment>` (FMI 2.0 section 2.2.5).
 /// One `<Unknown>` of the model structure.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Unknown {

@@ -45,7 +45,9 @@ use crate::coupling::simulation::{
 use crate::fmi::state::{Reader, StateFormatError, Writer};
 use crate::fmi::variables::{DefaultExperiment, ModelInfo, Start};
 use crate::fmi::{CoSimModel, Experiment, LogCategory, Logger, ModelError, ValueReference};
-use crate::geometry::fin::{FinDefinition, Hinge, Material, MeshDensity, Mount, Planform, Section};
+use crate::geometry::fin::{
+    FinDefinition, Hinge, Material, MeshDensity, Mount, MountKind, Planform, Section,
+};
 use crate::geometry::Fin;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -164,6 +166,7 @@ impl FinModel {
             mach: self.real(vr::MACH),
             q: self.real(vr::Q),
             alpha: self.real(vr::ALPHA),
+            delta: self.real(vr::DELTA),
         }
     }
 
@@ -195,8 +198,21 @@ impl FinModel {
             hinge: Hinge {
                 x_root: self.real(vr::HINGE_X_ROOT),
             },
-            // The FMU's parameters describe a clamped fin.
-            mount: Mount::default(),
+            mount: match self.integer(vr::MOUNT_KIND) {
+                1 => Mount::default(),
+                2 => Mount {
+                    kind: MountKind::Spindle,
+                    hinge_stiffness: Some(self.real(vr::HINGE_STIFFNESS)),
+                    hinge_damping: Some(self.real(vr::HINGE_DAMPING)),
+                    freeplay: Some(self.real(vr::FREEPLAY)),
+                    spindle_inertia: Some(self.real(vr::SPINDLE_INERTIA)),
+                },
+                v => {
+                    return Err(ModelError::error(format!(
+                        "mount.kind = {v} is not one of 1 (Clamped), 2 (Spindle)"
+                    )))
+                }
+            },
         };
         Fin::new(def).map_err(|e| ModelError::error(e.to_string()))
     }
@@ -311,6 +327,7 @@ impl FinModel {
             f.frequency_hz,
             f.zw_margin,
             f.min_damping_ratio,
+            f.lco_amplitude,
         ]
         .iter()
         .all(|v| v.is_finite())
@@ -345,6 +362,7 @@ impl FinModel {
                 | vr::FLUTTER_FREQUENCY
                 | vr::ZW_FLUTTER_MARGIN
                 | vr::MIN_DAMPING_RATIO
+                | vr::LCO_AMPLITUDE
         ) {
             let f = self.flutter_outputs()?;
             return Ok(match r {
@@ -352,6 +370,7 @@ impl FinModel {
                 vr::Q_FLUTTER => f.q_flutter,
                 vr::FLUTTER_FREQUENCY => f.frequency_hz,
                 vr::ZW_FLUTTER_MARGIN => f.zw_margin,
+                vr::LCO_AMPLITUDE => f.lco_amplitude,
                 _ => f.min_damping_ratio,
             });
         }
@@ -372,6 +391,8 @@ impl FinModel {
             vr::CL => c.cl,
             vr::CD => c.cd,
             vr::CH => c.ch,
+            vr::FIN_ROTATION => o.fin_rotation,
+            vr::ACTUATOR_MOMENT => o.actuator_moment,
             _ if (vr::X_FIRST..vr::X_FIRST + nx).contains(&r) => {
                 o.x.get((r - vr::X_FIRST) as usize).copied().unwrap_or(0.0)
             }
@@ -513,12 +534,13 @@ impl CoSimModel for FinModel {
         if !value.is_finite() {
             return Err(ModelError::error(format!("{name} = {value} is not finite")));
         }
-        if matches!(r, vr::MACH | vr::Q | vr::ALPHA) {
+        if matches!(r, vr::MACH | vr::Q | vr::ALPHA | vr::DELTA) {
             let mut inputs = self.inputs();
             match r {
                 vr::MACH => inputs.mach = value,
                 vr::Q => inputs.q = value,
-                _ => inputs.alpha = value,
+                vr::ALPHA => inputs.alpha = value,
+                _ => inputs.delta = value,
             }
             if let Some(sim) = &mut self.sim {
                 // Validated and applied transactionally (an out-of-envelope flow is rejected).
@@ -771,6 +793,7 @@ impl CoSimModel for FinModel {
                 (vr::MACH, inputs.mach),
                 (vr::Q, inputs.q),
                 (vr::ALPHA, inputs.alpha),
+                (vr::DELTA, inputs.delta),
             ] {
                 if let Some(i) = model.slot(vr_) {
                     model.values[i] = Value::Real(v);

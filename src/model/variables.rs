@@ -23,6 +23,8 @@ pub mod vr {
     pub const Q: ValueReference = 1;
     /// Input `alpha`.
     pub const ALPHA: ValueReference = 2;
+    /// Input `delta` (the actuator command of a spindle-mounted fin).
+    pub const DELTA: ValueReference = 3;
 
     /// Output `tip_deflection`.
     pub const TIP_DEFLECTION: ValueReference = 100;
@@ -56,6 +58,12 @@ pub mod vr {
     pub const ZW_FLUTTER_MARGIN: ValueReference = 114;
     /// Output `min_damping_ratio`.
     pub const MIN_DAMPING_RATIO: ValueReference = 115;
+    /// Output `fin_rotation`.
+    pub const FIN_ROTATION: ValueReference = 116;
+    /// Output `actuator_moment`.
+    pub const ACTUATOR_MOMENT: ValueReference = 117;
+    /// Output `lco_amplitude`.
+    pub const LCO_AMPLITUDE: ValueReference = 118;
     /// Output `x[1]`; `x[i]` is `X_FIRST + i - 1` for `i` in `1..=MAX_MODES`.
     pub const X_FIRST: ValueReference = 200;
 
@@ -87,6 +95,16 @@ pub mod vr {
     pub const MODES: ValueReference = 312;
     /// Parameter `hinge.x_root`.
     pub const HINGE_X_ROOT: ValueReference = 313;
+    /// Parameter `mount.kind` (Enumeration `MountKind`).
+    pub const MOUNT_KIND: ValueReference = 314;
+    /// Parameter `mount.hinge_stiffness`.
+    pub const HINGE_STIFFNESS: ValueReference = 315;
+    /// Parameter `mount.hinge_damping`.
+    pub const HINGE_DAMPING: ValueReference = 316;
+    /// Parameter `mount.freeplay`.
+    pub const FREEPLAY: ValueReference = 317;
+    /// Parameter `mount.spindle_inertia`.
+    pub const SPINDLE_INERTIA: ValueReference = 318;
 
     /// Parameter `solver.piston_order` (Integer).
     pub const PISTON_ORDER: ValueReference = 400;
@@ -215,12 +233,31 @@ pub static PISTON_DOWNWASH: EnumerationType = EnumerationType {
     ],
 };
 
+/// `mount.kind`: the root mount (mount.md).
+pub static MOUNT_KIND: EnumerationType = EnumerationType {
+    name: "MountKind",
+    description: "Root mount of the fin",
+    items: &[
+        EnumerationItem {
+            name: "Clamped",
+            value: 1,
+            description: "Root chord fully clamped",
+        },
+        EnumerationItem {
+            name: "Spindle",
+            value: 2,
+            description: "All-movable fin: rigid root rib pitching about the hinge axis, held by the actuator (stiffness, damping, free-play)",
+        },
+    ],
+};
+
 /// Every enumeration type, in `<TypeDefinitions>` order.
 pub static ENUMERATION_TYPES: &[&EnumerationType] = &[
     &PISTON_COEFFICIENTS,
     &FORMULATION,
     &AERODYNAMICS,
     &PISTON_DOWNWASH,
+    &MOUNT_KIND,
 ];
 macro_rules! modal_coordinate {
     ($i:literal) => {
@@ -281,6 +318,15 @@ pub static VARIABLES: &[Variable] = &[
         "Fin incidence (angle of attack), positive nose up",
     )
     .input(DEG05)
+    .unit("rad")
+    .display("deg"),
+    Variable::real(
+        "delta",
+        vr::DELTA,
+        "Commanded fin deflection (actuator command) of a spindle-mounted fin, positive nose up; \
+         ignored by a clamped fin",
+    )
+    .input(0.0)
     .unit("rad")
     .display("deg"),
     // ---- outputs ----
@@ -383,6 +429,29 @@ pub static VARIABLES: &[Variable] = &[
     )
     .output()
     .unit("1"),
+    Variable::real(
+        "fin_rotation",
+        vr::FIN_ROTATION,
+        "Pitch rotation of a spindle-mounted fin about the hinge axis, positive nose up (0 when clamped)",
+    )
+    .output()
+    .unit("rad")
+    .display("deg"),
+    Variable::real(
+        "actuator_moment",
+        vr::ACTUATOR_MOMENT,
+        "Moment of the actuator on a spindle-mounted fin, -k D(theta - delta) - c dtheta/dt, positive nose up (0 when clamped)",
+    )
+    .output()
+    .unit("N.m"),
+    Variable::real(
+        "lco_amplitude",
+        vr::LCO_AMPLITUDE,
+        "Free-play limit-cycle amplitude of the fin rotation at the current inputs (describing function, the largest stable one; 0 when none)",
+    )
+    .output()
+    .unit("rad")
+    .display("deg"),
     modal_coordinate!(1),
     modal_coordinate!(2),
     modal_coordinate!(3),
@@ -492,6 +561,47 @@ pub static VARIABLES: &[Variable] = &[
     )
     .parameter(Start::Real(0.05))
     .unit("m"),
+    Variable::enumeration(
+        &MOUNT_KIND,
+        "mount.kind",
+        vr::MOUNT_KIND,
+        "Root mount: clamped, or a spindle on the hinge axis held by the actuator",
+    )
+    .parameter(Start::Integer(1)),
+    Variable::real(
+        "mount.hinge_stiffness",
+        vr::HINGE_STIFFNESS,
+        "Actuator (hinge) stiffness k_theta of a spindle mount (ignored when clamped)",
+    )
+    .parameter(Start::Real(800.0))
+    .unit("N.m/rad")
+    .min(0.0),
+    Variable::real(
+        "mount.hinge_damping",
+        vr::HINGE_DAMPING,
+        "Viscous hinge damping c_theta of a spindle mount (ignored when clamped)",
+    )
+    .parameter(Start::Real(0.0))
+    .unit("N.m.s/rad")
+    .min(0.0),
+    Variable::real(
+        "mount.freeplay",
+        vr::FREEPLAY,
+        "Free-play half-width g of the actuator of a spindle mount (0: a linear spring; ignored when clamped)",
+    )
+    .parameter(Start::Real(0.0))
+    .unit("rad")
+    .display("deg")
+    .min(0.0)
+    .max(crate::geometry::fin::MAX_FREEPLAY_RAD),
+    Variable::real(
+        "mount.spindle_inertia",
+        vr::SPINDLE_INERTIA,
+        "Spindle and actuator inertia I_s about the hinge axis (ignored when clamped)",
+    )
+    .parameter(Start::Real(0.0))
+    .unit("kg.m2")
+    .min(0.0),
     // ---- solver settings ----
     Variable::integer(
         "solver.piston_order",

@@ -1,0 +1,144 @@
+//! The spindle mount's dynamics (mount.md, "Checks"): energy through free-play contacts in
+//! still air, the period of the free-play oscillator against its closed form.
+//!
+//! ```text
+//! cargo test --release --test mount_validation -- --nocapture
+//! ```
+
+use aerofin::aerodynamics::loads::AeroSettings;
+use aerofin::coupling::aeroelastic::AeroelasticModel;
+use aerofin::coupling::simulation::{Formulation, Inputs, Simulation, SimulationSettings};
+use aerofin::geometry::fin::{Mount, MountKind};
+use aerofin::geometry::Fin;
+
+/// The ATM planform on a spindle at x_h = 40 % of the root chord.
+fn spindle(stiffness: f64, freeplay: f64, modes: usize) -> Fin {
+    spindle_of(stiffness, freeplay, modes, 1.0)
+}
+
+/// The same with Young's modulus scaled by `stiffen`.
+fn spindle_of(stiffness: f64, freeplay: f64, modes: usize, stiffen: f64) -> Fin {
+    let mut d = *Fin::default().definition();
+    d.material.youngs_modulus *= stiffen;
+    d.hinge.x_root = 0.04;
+    d.modes = modes;
+    d.mesh.chordwise = 10;
+    d.mesh.spanwise = 22;
+    d.mount = Mount {
+        kind: MountKind::Spindle,
+        hinge_stiffness: Some(stiffness),
+        hinge_damping: None,
+        freeplay: Some(freeplay),
+        spindle_inertia: None,
+    };
+    Fin::new(d).unwrap()
+}
+
+fn still_air() -> Inputs {
+    Inputs::new(2.51, 0.0, 0.0)
+}
+
+/// Still air, free-play g = 0.01 rad, 6 modes, modal and full order: the energy
+/// ½ ẋᵀẋ + ½ xᵀ(Ω² − k_θ p pᵀ)x + ½ k_θ D(θ)² (modal; ½ vᵀMv + ½ uᵀKu + ½ k_θ D(θ)² in full
+/// order) is conserved through the contacts over 10⁴ steps: Newmark's average acceleration
+/// conserves it exactly on each linear piece, and the steps are split at the crossings.
+#[test]
+fn energy_is_conserved_through_freeplay_contacts() {
+    let (k, g) = (800.0, 0.01);
+    let fin = spindle(k, g, 6);
+    let settings = SimulationSettings {
+        initial_modal_velocity: 2.0,
+        perturb_mode: 1,
+        start_at_equilibrium: false,
+        ..SimulationSettings::default()
+    };
+    let mut sim = Simulation::new(&fin, settings, still_air()).unwrap();
+    let model = sim.model().clone();
+    let m = model.mount.clone().unwrap();
+    let energy = |sim: &Simulation| {
+        let x = sim.modal_displacements();
+        let v = sim.modal_velocities();
+        let n = x.len();
+        let w = model.omega();
+        let theta = model.pitch_of(&x);
+        let mut e = 0.0;
+        for i in 0..n {
+            e += 0.5 * v[i] * v[i] + 0.5 * w[i] * w[i] * x[i] * x[i];
+        }
+        e - 0.5 * k * theta * theta + 0.5 * k * m.actuator.deflection(theta).powi(2)
+    };
+    let e0 = energy(&sim);
+    let dt = sim.dt();
+    let (mut worst, mut contacts, mut last_gap) = (0.0f64, 0, true);
+    for _ in 0..10_000 {
+        sim.advance(dt).unwrap();
+        let gap = sim.outputs().fin_rotation.abs() <= g;
+        if gap != last_gap {
+            contacts += 1;
+            last_gap = gap;
+        }
+        worst = worst.max((energy(&sim) / e0 - 1.0).abs());
+    }
+    eprintln!("still air, g = {g} rad: {contacts} contact changes in 10^4 steps, max |E/E0 - 1| = {worst:.2e}");
+    assert!(contacts > 20, "{contacts}");
+    assert!(worst < 1e-8, "{worst}");
+}
+
+/// One retained vector on a spindle with free-play is the rigid pitch: a free-play
+/// oscillator of ω = √(k_θ/(I_h + I_s)) in contact, whose period at amplitude A of θ is
+/// T = 2π/ω + 4g/(ω(A − g)) (two half-periods in contact, two gap traversals at the
+/// contact speed ω(A − g)). Still air; against the time between zero crossings of θ. The
+/// full order resolves the plate's flexibility, so its plate is made 1000 times stiffer
+/// (its elastic modes far above the pitch frequency) for both formulations.
+#[test]
+fn freeplay_oscillator_period() {
+    let (k, g) = (50.0, 0.005);
+    let fin = spindle_of(k, g, 1, 1e3);
+    for formulation in [Formulation::Modal, Formulation::FullOrder] {
+        let settings = SimulationSettings {
+            initial_modal_velocity: 0.5,
+            start_at_equilibrium: false,
+            formulation,
+            dt: 2e-5,
+            ..SimulationSettings::default()
+        };
+        let mut sim = Simulation::new(&fin, settings, still_air()).unwrap();
+        // the contact-state pitch frequency: of the rigid pitch in the one-vector basis, of
+        // the full-order model's lowest contact mode in full order (the 1000-fold stiffer
+        // plate still lowers it by ~0.1 %)
+        let omega = match formulation {
+            Formulation::FullOrder => {
+                let contact =
+                    AeroelasticModel::new(&spindle_of(k, 0.0, 2, 1e3), AeroSettings::default())
+                        .unwrap();
+                contact.omega()[0]
+            }
+            _ => sim.model().omega()[0],
+        };
+        let dt = sim.dt();
+        let (mut crossings, mut last, mut amplitude) = (Vec::new(), 0.0f64, 0.0f64);
+        for i in 0..40_000 {
+            sim.advance(dt).unwrap();
+            let theta = sim.outputs().fin_rotation;
+            amplitude = amplitude.max(theta.abs());
+            if i > 0 && (last < 0.0) != (theta < 0.0) {
+                // linear interpolation of the crossing time
+                let t = sim.time() - dt * theta / (theta - last);
+                crossings.push(t);
+            }
+            last = theta;
+        }
+        let periods: Vec<f64> = crossings.windows(3).map(|w| w[2] - w[0]).collect();
+        let measured = periods.iter().sum::<f64>() / periods.len() as f64;
+        let exact = 2.0 * std::f64::consts::PI / omega + 4.0 * g / (omega * (amplitude - g));
+        eprintln!(
+            "{formulation:?}: A = {amplitude:.6} rad, period {measured:.6e} s vs closed form {exact:.6e} s ({:+.2e})",
+            measured / exact - 1.0
+        );
+        assert!(periods.len() > 4);
+        assert!(
+            (measured / exact - 1.0).abs() < 1e-4,
+            "{measured} vs {exact}"
+        );
+    }
+}
