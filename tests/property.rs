@@ -322,6 +322,7 @@ fn simulation_rule(e: &SimulationError) -> String {
         },
         SimulationError::Stability(_) => "flutter: analysis failed".into(),
         SimulationError::Correction(_) => "model: lifting-surface correction".into(),
+        SimulationError::Lco(_) => "flutter: limit-cycle analysis failed".into(),
     }
 }
 

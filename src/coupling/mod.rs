@@ -7,6 +7,7 @@ pub mod aeroelastic;
 pub mod correction;
 pub mod eigen;
 pub mod equilibrium;
+pub mod lco;
 pub mod lti;
 pub mod newmark;
 pub mod simulation;

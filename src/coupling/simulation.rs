@@ -13,6 +13,7 @@ use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
 use super::equilibrium::{
     full_equilibrium, modal_coordinates, EquilibriumError, EquilibriumParams,
 };
+use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
 use super::lti::LtiStepper;
 use super::newmark::{
     default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State, StepError,
@@ -188,6 +189,8 @@ pub enum SimulationError {
     Stability(StabilityError),
     /// The lifting-surface correction could not be built.
     Correction(CorrectionError),
+    /// The free-play limit-cycle analysis failed.
+    Lco(LcoError),
     /// A setting outside its range: name, value, allowed range.
     Setting {
         name: &'static str,
@@ -205,6 +208,7 @@ impl fmt::Display for SimulationError {
             SimulationError::Step { time, error } => write!(f, "at t = {time} s: {error}"),
             SimulationError::Stability(e) => write!(f, "{e}"),
             SimulationError::Correction(e) => write!(f, "{e}"),
+            SimulationError::Lco(e) => write!(f, "{e}"),
             SimulationError::Setting { name, value, range } => {
                 write!(f, "{name} = {value} is outside {range}")
             }
@@ -240,9 +244,9 @@ pub struct Simulation {
     flutter: Option<((f64, f64), FlutterSummary)>,
     /// Inputs at which the stepper's Jacobians were formed.
     stepper_inputs: Inputs,
-    /// (inputs, ZW margin, smallest damping ratio) of the last linearisation for the
-    /// stability outputs.
-    stability: Option<(Inputs, f64, f64)>,
+    /// (inputs, ZW margin, smallest damping ratio, free-play limit-cycle amplitude) of the
+    /// last linearisation for the stability outputs.
+    stability: Option<(Inputs, f64, f64, f64)>,
     /// The lifting-surface correction at the Mach number it was built for (None with strip
     /// aerodynamics); rebuilt when Mach moves beyond [`FLUTTER_MACH_TOLERANCE`].
     correction: Option<Arc<ModalCorrection>>,
@@ -829,8 +833,8 @@ impl Simulation {
         });
         // ZW margin and damping at the current q from a linearisation here, reused while the
         // inputs stay within the recompute tolerances.
-        let (zw_margin, min_damping_ratio) = match self.stability {
-            Some((at, zw, damping)) if close_inputs(self.inputs, at) => (zw, damping),
+        let (zw_margin, min_damping_ratio, lco_amplitude) = match self.stability {
+            Some((at, zw, damping, lco)) if close_inputs(self.inputs, at) => (zw, damping, lco),
             _ => {
                 // From the undeformed fin, so the result is a function of the inputs
                 // alone, whatever the state or the history of reads.
@@ -857,8 +861,9 @@ impl Simulation {
                 } else {
                     1.0
                 };
-                self.stability = Some((self.inputs, zw, damping));
-                (zw, damping)
+                let lco = self.lco_amplitude()?;
+                self.stability = Some((self.inputs, zw, damping, lco));
+                (zw, damping, lco)
             }
         };
         let mach = self.flutter.map_or(key.0, |((m, _), _)| m);
@@ -869,8 +874,43 @@ impl Simulation {
             frequency_hz: summary.frequency_hz,
             zw_margin,
             min_damping_ratio,
-            lco_amplitude: 0.0,
+            lco_amplitude,
         })
+    }
+
+    /// The largest stable free-play limit-cycle amplitude at the current inputs \[rad\]
+    /// (describing function, [`super::lco`]; 0 without free-play or without a stable cycle).
+    fn lco_amplitude(&self) -> Result<f64, SimulationError> {
+        if !self
+            .model
+            .mount
+            .as_ref()
+            .is_some_and(|m| m.actuator.has_freeplay())
+            || self.inputs.q == 0.0
+        {
+            return Ok(0.0);
+        }
+        let params = LcoParams {
+            flutter: FlutterParams {
+                structural_damping: self.settings.structural_damping,
+                static_temperature: self.settings.static_temperature,
+                delta: self.inputs.delta,
+                ..FlutterParams::default()
+            },
+            ..LcoParams::default()
+        };
+        let solver = LcoSolver::new(
+            &self.model,
+            self.inputs.mach,
+            self.inputs.alpha,
+            self.correction.as_deref(),
+            params,
+        )
+        .map_err(SimulationError::Lco)?;
+        let cycles = solver
+            .cycles_at(self.inputs.q)
+            .map_err(SimulationError::Lco)?;
+        Ok(largest_stable(&cycles))
     }
 }
 
@@ -914,8 +954,8 @@ impl Simulation {
             }
         }
         match self.stability {
-            None => out.extend([0.0; 7]),
-            Some((i, zw, d)) => out.extend([1.0, i.mach, i.q, i.alpha, i.delta, zw, d]),
+            None => out.extend([0.0; 8]),
+            Some((i, zw, d, lco)) => out.extend([1.0, i.mach, i.q, i.alpha, i.delta, zw, d, lco]),
         }
         match &self.stepper {
             Stepper::Modal(m) => {
@@ -1003,7 +1043,7 @@ impl Simulation {
                 frequency_hz: f[4],
             },
         ));
-        let st = take(7)?;
+        let st = take(8)?;
         let stability = (st[0] == 1.0).then_some((
             Inputs {
                 mach: st[1],
@@ -1013,6 +1053,7 @@ impl Simulation {
             },
             st[5],
             st[6],
+            st[7],
         ));
         let fs = free_stream(&self.settings, inputs)
             .map_err(|_| "simulation state has an invalid flight condition")?;
