@@ -57,6 +57,11 @@ pub trait Scalar:
     fn is_constant(self) -> bool {
         false
     }
+    /// Number of derivative directions carried (0 for `f64`).
+    const DIRECTIONS: usize;
+    /// f(x_1, …, x_K) from its value and gradient at the real parts, by the chain rule:
+    /// derivative parts Σ_k g_k dx_k (see [`lift`]). For `f64` this returns `value`.
+    fn chain_n<const K: usize>(x: &[Self; K], value: f64, gradient: &[f64; K]) -> Self;
 
     /// √x; derivative 1/(2√x) (infinite at x = 0).
     fn sqrt(self) -> Self;
@@ -107,6 +112,11 @@ impl Scalar for f64 {
     #[inline]
     fn is_constant(self) -> bool {
         true
+    }
+    const DIRECTIONS: usize = 0;
+    #[inline]
+    fn chain_n<const K: usize>(_x: &[Self; K], value: f64, _gradient: &[f64; K]) -> Self {
+        value
     }
     #[inline]
     fn sqrt(self) -> Self {
@@ -167,6 +177,50 @@ impl Scalar for f64 {
 #[inline]
 pub fn chain2<T: Scalar>(a: T, b: T, value: f64, d_a: f64, d_b: f64) -> T {
     a.chain2(b, value, d_a, d_b)
+}
+
+/// A function of K scalars to J scalars, written once for any [`Scalar`] (see [`lift`]).
+pub trait LocalFunction<const K: usize, const J: usize> {
+    /// The function at `x`.
+    fn eval<L: Scalar>(&self, x: [L; K]) -> [L; J];
+}
+
+/// `f(x)` with the derivatives preaccumulated: the function is evaluated on the real parts
+/// with K local directions (`Dual<K>`, one per argument) and its J × K Jacobian is then
+/// applied to the derivative parts of the arguments ([`Scalar::chain_n`]),
+/// dy_j = Σ_k (∂f_j/∂x_k) dx_k. The result is that of evaluating `f` in `T` arithmetic
+/// (the chain rule, exact up to rounding), at a cost that no longer grows with the number of
+/// directions of `T` inside `f`: for `Dual<8>` a function of few arguments is cheaper so. For
+/// `f64` this is `f` itself.
+#[inline(always)]
+pub fn lift<T: Scalar, F: LocalFunction<K, J>, const K: usize, const J: usize>(
+    f: &F,
+    x: [T; K],
+) -> [T; J] {
+    if T::DIRECTIONS == 0 {
+        let mut plain = [0.0; K];
+        for (p, v) in plain.iter_mut().zip(&x) {
+            *p = v.re();
+        }
+        let y = f.eval(plain);
+        let mut out = [T::cst(0.0); J];
+        for (o, v) in out.iter_mut().zip(y) {
+            *o = T::cst(v);
+        }
+        out
+    } else {
+        let mut local = [Dual::<K>::constant(0.0); K];
+        for (k, (l, v)) in local.iter_mut().zip(&x).enumerate() {
+            l.re = v.re();
+            l.eps[k] = 1.0;
+        }
+        let y = f.eval(local);
+        let mut out = [T::cst(0.0); J];
+        for (o, v) in out.iter_mut().zip(&y) {
+            *o = T::chain_n(&x, v.re, &v.eps);
+        }
+        out
+    }
 }
 
 /// Forward-mode dual number with `N` derivative directions:
@@ -379,6 +433,17 @@ impl<const N: usize> Scalar for Dual<N> {
     #[inline]
     fn is_constant(self) -> bool {
         self.eps.iter().all(|&e| e == 0.0)
+    }
+    const DIRECTIONS: usize = N;
+    #[inline]
+    fn chain_n<const K: usize>(x: &[Self; K], value: f64, gradient: &[f64; K]) -> Self {
+        let mut eps = [0.0; N];
+        for (xk, &gk) in x.iter().zip(gradient) {
+            for (e, d) in eps.iter_mut().zip(&xk.eps) {
+                *e += gk * d;
+            }
+        }
+        Self { re: value, eps }
     }
     #[inline]
     fn sqrt(self) -> Self {

@@ -40,9 +40,9 @@
 //! per node two √ and one division; the marches of two strips (four surfaces) are
 //! interleaved; no allocation. See `benches/aero.rs`.
 
-use super::dual::Scalar;
+use super::dual::{lift, LocalFunction, Scalar};
 use super::gas::free_stream::{FreeStream, GAMMA};
-use super::strip::piston_coefficients::CoefficientSet;
+use super::strip::piston_coefficients::{piston_coefficients_prepared, CoefficientSet};
 use super::strip::piston_theory::{piston_increment_prepared, PistonDownwash, PistonOrder};
 use super::strip::shock_expansion::{
     march_chains, EnvelopeLimit, OutOfEnvelope, SegmentFlow, Surface, MAX_CHAINS,
@@ -89,8 +89,11 @@ pub struct AeroModel {
     thickness: Vec<f64>,
     /// Per strip and segment (strip-major), the integration weights.
     segments: Vec<SegmentWeights>,
-    /// Per element, ∫ N_a N_b dA (row-major 4 × 4) \[m²\].
-    element_load: Vec<[f64; 16]>,
+    /// Per off-root node a (mesh order from node n_c + 1), the consistent-load weights
+    /// Σ_e ∫ N_a N_b dA of the nodes b of its 3 × 3 neighbourhood (spanwise row j − 1..j + 1,
+    /// then chordwise column i − 1..i + 1; 0 where there is no such node or no shared
+    /// element) \[m²\].
+    node_load: Vec<[f64; 9]>,
     /// Reference area S_ref \[m²\] and length c̄ \[m\].
     pub reference_area: f64,
     pub reference_length: f64,
@@ -133,6 +136,8 @@ pub struct AeroWorkspace<T> {
     slope: Vec<T>,
     turn: Vec<T>,
     flow: Vec<SegmentFlow<T>>,
+    /// The gauge pressures of one chain's nodes \[Pa\].
+    gauge: Vec<T>,
     /// Net transverse pressure Δp at each node \[Pa\].
     pub dp: Vec<T>,
     /// Transverse force on the w DOF of each off-root node \[N\] (node − n_c − 1).
@@ -158,6 +163,153 @@ fn mean_angle_tangent<T: Scalar>(sa: T, sb: T, tau: T) -> (T, T) {
         let (ra, rb) = ((sa * sa + 1.0).sqrt(), (sb * sb + 1.0).sqrt());
         (sa * rb + sb * ra, ra + rb)
     }
+}
+
+/// The free-stream and method constants of the nodal LPT increment.
+struct NodalPiston {
+    p_inf: f64,
+    a_inf: f64,
+    tan_alpha: f64,
+    order: PistonOrder,
+    set: CoefficientSet,
+}
+
+/// The gauge pressure p − p∞ \[Pa\] of a node with the motion downwash (w0 = 0,
+/// [`PistonDownwash::Motion`]) from its SE state p/p∞, M, T/T∞ and its normal velocity into
+/// the flow w [m/s] (module docs), as a function of these four arguments for [`lift`].
+impl LocalFunction<4, 1> for NodalPiston {
+    #[inline(always)]
+    fn eval<L: Scalar>(&self, [p, mach, t, w]: [L; 4]) -> [L; 1] {
+        let b2 = (mach - 1.0) * (mach + 1.0);
+        let order = self.order;
+        let phi = match self.set {
+            CoefficientSet::VanDyke | CoefficientSet::ShockCorrected => {
+                // Φ = c1 u + c2 u² + c3 u³ with u = w/(a∞ √T) = M² m² x [1 + C2 x + C3 x²],
+                // x = w ι/a∞, ι = 1/(M m³ √T): one √ and one division (module docs)
+                let m2 = mach * mach;
+                let inv = L::cst(1.0) / ((t * b2).sqrt() * mach * b2);
+                let x = w * inv * (1.0 / self.a_inf);
+                let mut bracket = L::cst(1.0);
+                if order != PistonOrder::First {
+                    let gp1 = GAMMA + 1.0;
+                    let mut poly = (m2 * m2 * gp1 - b2 * 4.0) * 0.25 * x;
+                    if order == PistonOrder::Third {
+                        // (γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8, Horner in M²
+                        let num = (((m2 * gp1 + (2.0 * GAMMA * GAMMA - 7.0 * GAMMA - 5.0)) * m2
+                            + 10.0 * gp1)
+                            * m2
+                            - 12.0)
+                            * m2
+                            + 8.0;
+                        let mut c3 = num * (1.0 / 12.0);
+                        if self.set == CoefficientSet::ShockCorrected && w.re() > 0.0 {
+                            // compression: (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 more
+                            let shock =
+                                (m2 * (3.0 * GAMMA - 5.0) - (4.0 * GAMMA - 12.0)) * m2 - 8.0;
+                            c3 = c3 + m2 * m2 * shock * (gp1 / 96.0);
+                        }
+                        poly = poly + c3 * x * x;
+                    }
+                    bracket = bracket + poly;
+                }
+                m2 * b2 * x * bracket
+            }
+            set => {
+                let u = w / (t.sqrt() * self.a_inf);
+                let q = L::cst(1.0) / (mach * b2);
+                let [c1, c2, c3] =
+                    piston_coefficients_prepared(mach, b2, q, GAMMA, set, w.re() > 0.0);
+                let s = match order {
+                    PistonOrder::First => c1,
+                    PistonOrder::Second => c1 + c2 * u,
+                    PistonOrder::Third => c1 + (c2 + c3 * u) * u,
+                };
+                s * u
+            }
+        };
+        [(p - 1.0) * self.p_inf + p * phi * (GAMMA * self.p_inf)]
+    }
+}
+
+/// The gauge pressure p − p∞ \[Pa\] of node `i` of a chain with the steady downwash of the
+/// surface inclination ([`PistonDownwash::SurfaceInclination`], module docs), from the
+/// chain's segment flows, slopes and turn tangents; `sign` +1 upper, −1 lower.
+#[inline]
+fn inclination_gauge<T: Scalar>(
+    i: usize,
+    sign: f64,
+    flow: &[SegmentFlow<T>],
+    slope: &[T],
+    turn: &[T],
+    wdot: T,
+    c: &NodalPiston,
+) -> T {
+    let (a, b) = (i.saturating_sub(1), i.min(flow.len() - 1));
+    let (fa, fb) = (flow[a], flow[b]);
+    // nodal averages; tan φ = num/den (module docs)
+    let (p_ratio, mach, t_ratio, num, den) = if a == b {
+        (
+            fa.pressure_ratio,
+            fa.mach,
+            fa.temperature_ratio,
+            slope[a],
+            T::cst(1.0),
+        )
+    } else {
+        let (num, den) = mean_angle_tangent(slope[a], slope[b], turn[b]);
+        (
+            (fa.pressure_ratio + fb.pressure_ratio) * 0.5,
+            (fa.mach + fb.mach) * 0.5,
+            (fa.temperature_ratio + fb.temperature_ratio) * 0.5,
+            num,
+            den,
+        )
+    };
+    // tan δ_s = ±tan(φ − α) = ±(num − tan α den)/(num tan α + den), u1 = ±ẇ/a_SE and the
+    // piston coefficients' 1/(M m²), m² = M² − 1, over one common division
+    let incl_den = num * c.tan_alpha + den;
+    let a_se = t_ratio.sqrt() * c.a_inf;
+    let b2 = (mach - 1.0) * (mach + 1.0);
+    let (d1, d2) = (incl_den * a_se, mach * b2);
+    let inv = T::cst(1.0) / (d1 * d2);
+    let u0 = mach * (num - den * c.tan_alpha) * a_se * d2 * inv * sign;
+    let u1 = wdot * incl_den * d2 * inv * sign;
+    let p_pt = piston_increment_prepared(
+        p_ratio * c.p_inf,
+        mach,
+        b2,
+        d1 * inv,
+        u0,
+        u1,
+        c.order,
+        c.set,
+        GAMMA,
+    );
+    (p_ratio - 1.0) * c.p_inf + p_pt
+}
+
+/// The 3 × 3 gather weights of [`AeroModel::node_load`] from the element matrices
+/// ∫ N_a N_b dA (row-major 4 × 4; element (i, j) has the nodes (i, j), (i+1, j), (i+1, j+1),
+/// (i, j+1)).
+fn node_load(n_c: usize, n_s: usize, element_load: &[[f64; 16]]) -> Vec<[f64; 9]> {
+    let nc1 = n_c + 1;
+    let mut out = vec![[0.0; 9]; n_s * nc1];
+    for j in 0..n_s {
+        for i in 0..n_c {
+            let l = &element_load[j * n_c + i];
+            let nodes = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            for (a, &(ia, ja)) in nodes.iter().enumerate() {
+                if ja == 0 {
+                    continue; // the clamped root line carries no force
+                }
+                for (b, &(ib, jb)) in nodes.iter().enumerate() {
+                    let slot = 3 * (jb + 1 - ja) + (ib + 1 - ia);
+                    out[(ja - 1) * nc1 + ia][slot] += l[4 * a + b];
+                }
+            }
+        }
+    }
+    out
 }
 
 impl AeroModel {
@@ -186,7 +338,7 @@ impl AeroModel {
             n_s,
             thickness: mesh.thickness.clone(),
             segments,
-            element_load: structure.element_load.clone(),
+            node_load: node_load(n_c, n_s, &structure.element_load),
             reference_area: fin.planform_area(),
             reference_length: fin.mean_aerodynamic_chord(),
             hinge_x: fin.definition().hinge.x_root,
@@ -214,6 +366,7 @@ impl AeroModel {
                 };
                 MAX_CHAINS * self.n_c
             ],
+            gauge: vec![T::cst(0.0); self.n_c + 1],
             dp: vec![T::cst(0.0); nodes],
             forces: vec![T::cst(0.0); nodes - (self.n_c + 1)],
         }
@@ -234,7 +387,13 @@ impl AeroModel {
         let (mut fz, mut fx, mut my) = (zero, zero, zero);
         let tan_alpha = fs.alpha.tan();
         let (p_inf, a_inf) = (fs.pressure, fs.speed_of_sound);
-        let (order, set) = (self.settings.piston_order, self.settings.coefficients);
+        let nodal = NodalPiston {
+            p_inf,
+            a_inf,
+            tan_alpha,
+            order: self.settings.piston_order,
+            set: self.settings.coefficients,
+        };
         let inclination = self.settings.piston_downwash == PistonDownwash::SurfaceInclination;
         // Strips in groups of MAX_CHAINS/2: the marches of a group's surfaces interleaved.
         let group = MAX_CHAINS / 2;
@@ -286,84 +445,49 @@ impl AeroModel {
                 let base = j * nc1;
                 let seg = &self.segments[j * nc..(j + 1) * nc];
                 let wdot = &wdot[base..base + nc1];
-                let dp = &mut ws.dp[base..base + nc1];
                 let z = &ws.z[c * nc1..(c + 1) * nc1];
                 let slope = &ws.slope[c * nc..(c + 1) * nc];
-                let turn = &ws.turn[c * nc..(c + 1) * nc];
                 let flow = &ws.flow[c * nc..(c + 1) * nc];
-                let mut p_prev = zero;
-                for i in 0..nc1 {
-                    let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
-                    let (fa, fb) = (flow[a], flow[b]);
-                    // nodal averages; tan φ = num/den (module docs)
-                    let (p_ratio, mach, t_ratio, num, den) = if a == b {
-                        let f = fa;
-                        (
-                            f.pressure_ratio,
-                            f.mach,
-                            f.temperature_ratio,
-                            slope[a],
-                            T::cst(1.0),
-                        )
-                    } else {
-                        let (num, den) = mean_angle_tangent(slope[a], slope[b], turn[b]);
-                        (
+                let gauge = &mut ws.gauge[..];
+                if inclination {
+                    let turn = &ws.turn[c * nc..(c + 1) * nc];
+                    for (i, g) in gauge.iter_mut().enumerate() {
+                        *g = inclination_gauge(i, sign, flow, slope, turn, wdot[i], &nodal);
+                    }
+                } else {
+                    for (i, g) in gauge.iter_mut().enumerate() {
+                        let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
+                        let (fa, fb) = (flow[a], flow[b]);
+                        // nodal averages (exact for the end nodes, a = b)
+                        let [p, mach, t] = [
                             (fa.pressure_ratio + fb.pressure_ratio) * 0.5,
                             (fa.mach + fb.mach) * 0.5,
                             (fa.temperature_ratio + fb.temperature_ratio) * 0.5,
-                            num,
-                            den,
-                        )
-                    };
-                    // tan δ_s = ±tan(φ − α) = ±(num − tan α den)/(num tan α + den),
-                    // u1 = ±ẇ/a_SE and the piston coefficients' 1/(M m²), m² = M² − 1,
-                    // over one common division
-                    let incl_den = num * tan_alpha + den;
-                    let a_se = t_ratio.sqrt() * a_inf;
-                    let b2 = (mach - 1.0) * (mach + 1.0);
-                    let (d1, d2) = (incl_den * a_se, mach * b2);
-                    let inv = T::cst(1.0) / (d1 * d2);
-                    let u0 = if inclination {
-                        mach * (num - den * tan_alpha) * a_se * d2 * inv * sign
-                    } else {
-                        zero
-                    };
-                    let u1 = wdot[i] * incl_den * d2 * inv * sign;
-                    let p_se = p_ratio * p_inf;
-                    let p_pt = piston_increment_prepared(
-                        p_se,
-                        mach,
-                        b2,
-                        d1 * inv,
-                        u0,
-                        u1,
-                        order,
-                        set,
-                        GAMMA,
-                    );
-                    let gauge = (p_ratio - 1.0) * p_inf + p_pt;
+                        ];
+                        [*g] = lift(&nodal, [p, mach, t, wdot[i] * sign]);
+                    }
+                }
+                let dp = &mut ws.dp[base..base + nc1];
+                for (i, &g) in gauge.iter().enumerate() {
                     // Δp = P_lower − P_upper (the upper surface comes first)
                     dp[i] = match surface {
-                        Surface::Upper => -gauge,
-                        Surface::Lower => dp[i] + gauge,
+                        Surface::Upper => -g,
+                        Surface::Lower => dp[i] + g,
                     };
-                    if i > 0 {
-                        // exact integrals of the linear gauge pressure over segment i − 1
-                        let sw = &seg[i - 1];
-                        let (p0, p1) = (p_prev, gauge);
-                        let (z0, z1) = (z[i - 1], z[i]);
-                        let force = (p0 + p1) * sw.half_area;
-                        let x_moment = p0 * sw.x0w + p1 * sw.x1w;
-                        let z_moment = (p0 * (z0 * 2.0 + z1) + p1 * (z0 + z1 * 2.0))
-                            * (z1 - z0)
-                            * sw.sixth_width;
-                        // upper: dF_z = −p dx, dF_x = +p dz; lower: the opposite signs
-                        fz = fz - force * sign;
-                        fx = fx + force * slope[i - 1] * sign;
-                        // M_y = ∫ (z dF_x − x dF_z)
-                        my = my + (z_moment + x_moment) * sign;
-                    }
-                    p_prev = gauge;
+                }
+                for (k, sw) in seg.iter().enumerate() {
+                    // exact integrals of the linear gauge pressure over segment k
+                    let (p0, p1) = (gauge[k], gauge[k + 1]);
+                    let (z0, z1) = (z[k], z[k + 1]);
+                    let force = (p0 + p1) * sw.half_area;
+                    let x_moment = p0 * sw.x0w + p1 * sw.x1w;
+                    let z_moment =
+                        (p0 * (z0 * 2.0 + z1) + p1 * (z0 + z1 * 2.0)) * (z1 - z0) * sw.sixth_width;
+                    // upper: dF_z = −p dx, dF_x = +p dz; lower: the opposite signs
+                    fz = fz - force * sign;
+                    fx = fx + force * slope[k] * sign;
+                    // M_y = ∫ (z dF_x − x dF_z)
+                    my = my + (z_moment + x_moment) * sign;
                 }
             }
         }
@@ -389,29 +513,24 @@ impl AeroModel {
         Ok(r)
     }
 
-    /// Consistent forces on the off-root w DOF: f_a = Σ_e Σ_b L^e_ab Δp_b.
+    /// Consistent forces on the off-root w DOF: f_a = Σ_e Σ_b L^e_ab Δp_b, gathered node by
+    /// node over the 3 × 3 neighbourhood of the node ([`AeroModel::node_load`]).
     fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T]) {
         let (nc, nc1) = (self.n_c, self.n_c + 1);
-        forces.iter_mut().for_each(|f| *f = T::cst(0.0));
-        for j in 0..self.n_s {
-            // element (i, j): nodes (i, j), (i+1, j), (i+1, j+1), (i, j+1); force index of
-            // node n is n − (n_c + 1) (the root line j = 0 carries none)
-            let (lo, hi) = (j * nc1, (j + 1) * nc1);
-            for i in 0..nc {
-                let l = &self.element_load[j * nc + i];
-                let p = [dp[lo + i], dp[lo + i + 1], dp[hi + i + 1], dp[hi + i]];
-                let row = |a: usize| {
-                    p[0] * l[4 * a]
-                        + p[1] * l[4 * a + 1]
-                        + p[2] * l[4 * a + 2]
-                        + p[3] * l[4 * a + 3]
-                };
-                if j > 0 {
-                    forces[lo + i - nc1] = forces[lo + i - nc1] + row(0);
-                    forces[lo + i + 1 - nc1] = forces[lo + i + 1 - nc1] + row(1);
+        for j in 1..=self.n_s {
+            // rows j − 1, j, j + 1 (the tip row has no j + 1: its weights are 0)
+            let rows = [(j - 1) * nc1, j * nc1, (j + 1).min(self.n_s) * nc1];
+            for i in 0..nc1 {
+                let l = &self.node_load[(j - 1) * nc1 + i];
+                // columns i − 1, i, i + 1 (clamped at the edges, where the weights are 0)
+                let cols = [i.saturating_sub(1), i, (i + 1).min(nc)];
+                let mut f = T::cst(0.0);
+                for (r, row) in rows.iter().enumerate() {
+                    for (c, col) in cols.iter().enumerate() {
+                        f = f + dp[row + col] * l[3 * r + c];
+                    }
                 }
-                forces[hi + i + 1 - nc1] = forces[hi + i + 1 - nc1] + row(2);
-                forces[hi + i - nc1] = forces[hi + i - nc1] + row(3);
+                forces[(j - 1) * nc1 + i] = f;
             }
         }
     }

@@ -8,12 +8,14 @@
 //!   Mach box method) and the rational function approximation of its forces, for the 3-D
 //!   correction of strip theory;
 //! * [`loads`]: the SE/LPT loads of the deformed, moving fin (nodal forces, resultants);
-//! * [`dual`]: forward-mode dual numbers, so that every load has exact derivatives.
+//! * [`dual`]: forward-mode dual numbers, so that every load has exact derivatives;
+//! * [`lanes`]: four `f64` lanes, for the interleaved marches of the `f64` loads.
 //!
 //! Everything that feeds the loads is generic over [`dual::Scalar`].
 
 pub mod dual;
 pub mod gas;
+pub mod lanes;
 pub mod lifting_surface;
 pub mod loads;
 pub mod strip;

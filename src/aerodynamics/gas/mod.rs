@@ -5,10 +5,12 @@
 //! * [`free_stream`]: the flight condition (M∞, q∞, α) as a free-stream state;
 //! * [`isentropic`]: isentropic ratios;
 //! * [`oblique_shock`]: the θ–β–M relation, Rankine–Hugoniot jumps, detachment;
-//! * [`prandtl_meyer`]: the Prandtl–Meyer function, its inverse and expansion fans.
+//! * [`prandtl_meyer`]: the Prandtl–Meyer function, its inverse and expansion fans;
+//! * [`small_turn`]: small compressions and expansions alike by series in the turn.
 
 pub mod atmosphere;
 pub mod free_stream;
 pub mod isentropic;
 pub mod oblique_shock;
 pub mod prandtl_meyer;
+pub mod small_turn;

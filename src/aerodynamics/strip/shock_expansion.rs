@@ -32,6 +32,7 @@ use crate::aerodynamics::gas::oblique_shock::{
 use crate::aerodynamics::gas::prandtl_meyer::{
     expanded_mach_cotangent, expansion, PrandtlMeyerError,
 };
+use crate::aerodynamics::gas::small_turn::{small_turn, small_turns};
 use std::fmt;
 
 /// Side of the fin.
@@ -213,22 +214,35 @@ pub fn march_chains<T: Scalar>(
     assert!(count <= MAX_CHAINS);
     let mut state = [MarchState::<T>::free_stream(mach_inf); MAX_CHAINS];
     let mut previous = [T::cst(tan_alpha); MAX_CHAINS];
+    let mut rise = [T::cst(0.0); MAX_CHAINS];
+    let mut den = [T::cst(1.0); MAX_CHAINS];
+    let mut tau = [T::cst(0.0); MAX_CHAINS];
     for k in 0..n {
         for c in 0..count {
             let sk = slope[c * n + k];
-            let rise = sk - previous[c];
-            let den = sk * previous[c] + 1.0;
+            rise[c] = sk - previous[c];
+            den[c] = sk * previous[c] + 1.0;
             // tan(φ_k − φ_{k−1}) (NaN for turns of 90° or more)
-            let tau = if den.re() > 0.0 {
-                rise / den
+            tau[c] = if den[c].re() > 0.0 {
+                rise[c] / den[c]
             } else {
                 T::cst(f64::NAN)
             };
-            turn_tangent[c * n + k] = tau;
+            turn_tangent[c * n + k] = tau[c];
+            previous[c] = sk;
+        }
+        if T::DIRECTIONS == 0 && small_turns_of_all(chains, &mut state, &rise, &tau) {
+            for c in 0..count {
+                flow[c * n + k] = state[c].segment();
+            }
+            continue;
+        }
+        for c in 0..count {
             let (num, tau) = match chains[c].1 {
-                Surface::Upper => (rise, tau),
-                Surface::Lower => (-rise, -tau),
+                Surface::Upper => (rise[c], tau[c]),
+                Surface::Lower => (-rise[c], -tau[c]),
             };
+            let den = den[c];
             match turn_with_tangent(state[c], num, den, tau) {
                 Ok(next) => state[c] = next,
                 Err(limit) => {
@@ -256,10 +270,47 @@ pub fn march_chains<T: Scalar>(
                 }
             }
             flow[c * n + k] = state[c].segment();
-            previous[c] = sk;
         }
     }
     Ok(())
+}
+
+/// The turns of all chains of [`march_chains`] at once where every one is a small turn
+/// ([`small_turns`]; `f64` only, T = f64): updates `state` and returns true, or returns
+/// false and leaves it. Each chain's result is bit for bit that of [`turn_with_tangent`] (a
+/// zero turn keeps the state; unused lanes repeat chain 0).
+#[inline]
+fn small_turns_of_all<T: Scalar>(
+    chains: &[(usize, Surface)],
+    state: &mut [MarchState<T>; MAX_CHAINS],
+    rise: &[T; MAX_CHAINS],
+    tau: &[T; MAX_CHAINS],
+) -> bool {
+    let lane = |c: usize| if c < chains.len() { c } else { 0 };
+    let signed = |c: usize| match chains[lane(c)].1 {
+        Surface::Upper => tau[lane(c)].re(),
+        Surface::Lower => -tau[lane(c)].re(),
+    };
+    let Some(turns) = small_turns(
+        std::array::from_fn(|c| state[lane(c)].mach_cotangent.re()),
+        std::array::from_fn(|c| state[lane(c)].inv_cotangent),
+        std::array::from_fn(signed),
+    ) else {
+        return false;
+    };
+    for (c, turn) in turns.iter().enumerate().take(chains.len()) {
+        if rise[c].re() != 0.0 {
+            let s = &mut state[c];
+            *s = MarchState {
+                mach: T::cst(turn.mach),
+                mach_cotangent: T::cst(turn.mach_cotangent),
+                inv_cotangent: turn.inv_cotangent,
+                pressure_ratio: s.pressure_ratio * turn.pressure_ratio,
+                temperature_ratio: s.temperature_ratio * turn.temperature_ratio,
+            };
+        }
+    }
+    true
 }
 
 /// The flow state carried along a march: the segment flow and its Mach cotangent
@@ -270,6 +321,8 @@ pub struct MarchState<T> {
     pub mach: T,
     /// s = √(M² − 1) = cot μ.
     pub mach_cotangent: T,
+    /// 1/s (value only: its derivative follows from s).
+    pub inv_cotangent: f64,
     /// p / p∞.
     pub pressure_ratio: T,
     /// T / T∞.
@@ -279,9 +332,11 @@ pub struct MarchState<T> {
 impl<T: Scalar> MarchState<T> {
     /// The free stream at Mach `mach` (> 1).
     pub fn free_stream(mach: f64) -> Self {
+        let s = ((mach - 1.0) * (mach + 1.0)).sqrt();
         Self {
             mach: T::cst(mach),
-            mach_cotangent: T::cst(((mach - 1.0) * (mach + 1.0)).sqrt()),
+            mach_cotangent: T::cst(s),
+            inv_cotangent: 1.0 / s,
             pressure_ratio: T::cst(1.0),
             temperature_ratio: T::cst(1.0),
         }
@@ -370,6 +425,16 @@ fn turn_with_tangent<T: Scalar>(
             Err(EnvelopeLimit::Subsonic)
         };
     }
+    if let Some(turn) = small_turn(state.mach_cotangent, state.inv_cotangent, tau) {
+        // a small turn of a supersonic flow (compression or expansion): the series
+        return Ok(MarchState {
+            mach: turn.mach,
+            mach_cotangent: turn.mach_cotangent,
+            inv_cotangent: turn.inv_cotangent,
+            pressure_ratio: state.pressure_ratio * turn.pressure_ratio,
+            temperature_ratio: state.temperature_ratio * turn.temperature_ratio,
+        });
+    }
     if y >= 0.0 {
         if m1 <= 1.0 {
             return Err(EnvelopeLimit::Subsonic);
@@ -397,6 +462,7 @@ fn turn_with_tangent<T: Scalar>(
         Ok(MarchState {
             mach: jump.mach,
             mach_cotangent: jump.mach_cotangent,
+            inv_cotangent: 1.0 / jump.mach_cotangent.re(),
             pressure_ratio: state.pressure_ratio * jump.pressure_ratio,
             temperature_ratio: state.temperature_ratio * jump.temperature_ratio,
         })
@@ -423,6 +489,7 @@ fn turn_with_tangent<T: Scalar>(
         Ok(MarchState {
             mach: (s2 * s2 + 1.0).sqrt(),
             mach_cotangent: s2,
+            inv_cotangent: 1.0 / s2.re(),
             pressure_ratio: state.pressure_ratio
                 * isentropic_pressure_ratio(temperature_ratio, GAMMA),
             temperature_ratio: state.temperature_ratio * temperature_ratio,
@@ -526,6 +593,7 @@ mod tests {
                     let std = MarchState {
                         mach: md,
                         mach_cotangent: ((md - 1.0) * (md + 1.0)).sqrt(),
+                        inv_cotangent: 1.0 / ((m - 1.0) * (m + 1.0)).sqrt(),
                         pressure_ratio: Dual::cst(1.0),
                         temperature_ratio: Dual::cst(1.0),
                     };
