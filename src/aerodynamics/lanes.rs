@@ -1,10 +1,51 @@
 //! Four `f64` lanes with element-wise arithmetic: the interleaved surface marches of
-//! [`super::strip::shock_expansion::march_chains`] evaluate their common small turns in
-//! one instruction stream (vectorised by the compiler), lane by lane the same IEEE
-//! operations as the scalar code, so each lane's result is bit for bit that of the scalar
-//! evaluation.
+//! [`super::strip::shock_expansion::march_chains`] evaluate their common small turns, and
+//! the loads the nodal piston increments of four surfaces, in one instruction stream
+//! (vectorised by the compiler), lane by lane the same IEEE operations as the scalar code
+//! ([`Arithmetic`]), so each lane's result is bit for bit that of the scalar evaluation.
 
+use super::dual::Scalar;
 use std::ops::{Add, Div, Mul, Sub};
+
+/// The arithmetic of a formula written once for a [`Scalar`] and for [`Lanes`] (no branch on
+/// values: a lane-dependent term enters through a 0/1 mask).
+pub trait Arithmetic:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+{
+    /// The constant `v` (in every lane).
+    fn splat(v: f64) -> Self;
+    /// √x.
+    fn root(self) -> Self;
+}
+
+impl<T: Scalar> Arithmetic for T {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        T::cst(v)
+    }
+    #[inline(always)]
+    fn root(self) -> Self {
+        self.sqrt()
+    }
+}
+
+impl Arithmetic for Lanes {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Lanes([v; 4])
+    }
+    #[inline(always)]
+    fn root(self) -> Self {
+        self.sqrt()
+    }
+}
 
 /// Four `f64` values operated on element by element.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,7 +72,7 @@ macro_rules! lane_op {
             fn $f(self, o: Lanes) -> Lanes {
                 let mut x = self.0;
                 for (v, w) in x.iter_mut().zip(o.0) {
-                    *v = *v $op w;
+                    *v $op w;
                 }
                 Lanes(x)
             }
@@ -42,7 +83,7 @@ macro_rules! lane_op {
             fn $f(self, o: f64) -> Lanes {
                 let mut x = self.0;
                 for v in &mut x {
-                    *v = *v $op o;
+                    *v $op o;
                 }
                 Lanes(x)
             }
@@ -50,10 +91,10 @@ macro_rules! lane_op {
     };
 }
 
-lane_op!(Add, add, +);
-lane_op!(Sub, sub, -);
-lane_op!(Mul, mul, *);
-lane_op!(Div, div, /);
+lane_op!(Add, add, +=);
+lane_op!(Sub, sub, -=);
+lane_op!(Mul, mul, *=);
+lane_op!(Div, div, /=);
 
 #[cfg(test)]
 mod tests {

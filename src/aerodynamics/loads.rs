@@ -35,13 +35,27 @@
 //! Everything is generic over [`Scalar`], so the exact derivatives of every output with
 //! respect to the structural state come from forward-mode dual numbers.
 //!
-//! Cost (ATM 20 × 44): per segment a turn relation (rational, no transcendental function
-//! for the small turns of the flat; see [`super::strip::shock_expansion::turn_from_tangents`]),
-//! per node two √ and one division; the marches of two strips (four surfaces) are
-//! interleaved; no allocation. See `benches/aero.rs`.
+//! With the motion downwash the LPT increment is, with u = w/a_SE, m² = M_SE² − 1 and the
+//! coefficients of [`super::strip::piston_coefficients`],
+//! Φ = c1 u + c2 u² + c3 u³ = M² m² x [1 + C2 x + C3 x²], x = w ι/a∞, ι = 1/(M m³ √(T/T∞)),
+//! C2 = ((γ+1)M⁴ − 4m²)/4, C3 = [(γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8]/12 (plus the
+//! shock correction (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 in compression), P_PT = γ P_SE Φ:
+//! one √ and one division per node (from c1 u = M w/(a∞ m √T), 1/(T m⁴) = M² m² ι²,
+//! 1/(M m⁷ T^(3/2)) = M² m² ι³).
+//!
+//! Cost (ATM 20 × 44): per segment one turn; the small turns of the flat and the bevels
+//! (all but the leading edge and the bevel breaks) by the series of
+//! [`super::gas::small_turn`] (one division, no iteration), the four surfaces of two strips
+//! together in [`Lanes`] (`f64`); per node one √ and one division, the four surfaces in
+//! lanes as well (`f64`, Van Dyke coefficients). For `Dual`, the nodal increment and the
+//! small turns are evaluated with 4, respectively 2, local directions and their Jacobians
+//! applied to the `Dual` parts ([`lift`]), so that their cost does not grow with the number
+//! of directions. The nodal forces are gathered node by node from a precomputed 3 × 3
+//! stencil. No allocation. See `benches/aero.rs`.
 
 use super::dual::{lift, LocalFunction, Scalar};
 use super::gas::free_stream::{FreeStream, GAMMA};
+use super::lanes::{Arithmetic, Lanes};
 use super::strip::piston_coefficients::{piston_coefficients_prepared, CoefficientSet};
 use super::strip::piston_theory::{piston_increment_prepared, PistonDownwash, PistonOrder};
 use super::strip::shock_expansion::{
@@ -136,7 +150,7 @@ pub struct AeroWorkspace<T> {
     slope: Vec<T>,
     turn: Vec<T>,
     flow: Vec<SegmentFlow<T>>,
-    /// The gauge pressures of one chain's nodes \[Pa\].
+    /// The gauge pressures of each chain's nodes \[Pa\].
     gauge: Vec<T>,
     /// Net transverse pressure Δp at each node \[Pa\].
     pub dp: Vec<T>,
@@ -174,60 +188,72 @@ struct NodalPiston {
     set: CoefficientSet,
 }
 
+impl NodalPiston {
+    /// Whether [`NodalPiston::van_dyke`] serves the coefficient set.
+    fn lanes(&self) -> bool {
+        matches!(
+            self.set,
+            CoefficientSet::VanDyke | CoefficientSet::ShockCorrected
+        )
+    }
+
+    /// The gauge pressure for the Van Dyke coefficients (and the shock-corrected c3 where
+    /// `compression` is 1): Φ = c1 u + c2 u² + c3 u³ with u = w/(a∞ √T) as
+    /// M² m² x [1 + C2 x + C3 x²], x = w ι/a∞, ι = 1/(M m³ √T), m² = M² − 1: one √ and one
+    /// division (module docs).
+    #[inline(always)]
+    fn van_dyke<L: Arithmetic>(&self, p: L, mach: L, t: L, w: L, compression: Option<L>) -> L {
+        let b2 = (mach - 1.0) * (mach + 1.0);
+        let m2 = mach * mach;
+        let inv = L::splat(1.0) / ((t * b2).root() * mach * b2);
+        let x = w * inv * (1.0 / self.a_inf);
+        let mut bracket = L::splat(1.0);
+        if self.order != PistonOrder::First {
+            let gp1 = GAMMA + 1.0;
+            let mut poly = (m2 * m2 * gp1 - b2 * 4.0) * 0.25 * x;
+            if self.order == PistonOrder::Third {
+                // (γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8, Horner in M²
+                let num = (((m2 * gp1 + (2.0 * GAMMA * GAMMA - 7.0 * GAMMA - 5.0)) * m2
+                    + 10.0 * gp1)
+                    * m2
+                    - 12.0)
+                    * m2
+                    + 8.0;
+                let mut c3 = num * (1.0 / 12.0);
+                if let Some(mask) = compression {
+                    // (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 more
+                    let shock = (m2 * (3.0 * GAMMA - 5.0) - (4.0 * GAMMA - 12.0)) * m2 - 8.0;
+                    c3 = c3 + m2 * m2 * shock * (gp1 / 96.0) * mask;
+                }
+                poly = poly + c3 * x * x;
+            }
+            bracket = bracket + poly;
+        }
+        let phi = m2 * b2 * x * bracket;
+        (p - 1.0) * self.p_inf + p * phi * (GAMMA * self.p_inf)
+    }
+}
+
 /// The gauge pressure p − p∞ \[Pa\] of a node with the motion downwash (w0 = 0,
 /// [`PistonDownwash::Motion`]) from its SE state p/p∞, M, T/T∞ and its normal velocity into
 /// the flow w [m/s] (module docs), as a function of these four arguments for [`lift`].
 impl LocalFunction<4, 1> for NodalPiston {
     #[inline(always)]
     fn eval<L: Scalar>(&self, [p, mach, t, w]: [L; 4]) -> [L; 1] {
+        if self.lanes() {
+            let shock = self.set == CoefficientSet::ShockCorrected && w.re() > 0.0;
+            return [self.van_dyke(p, mach, t, w, shock.then_some(L::cst(1.0)))];
+        }
         let b2 = (mach - 1.0) * (mach + 1.0);
-        let order = self.order;
-        let phi = match self.set {
-            CoefficientSet::VanDyke | CoefficientSet::ShockCorrected => {
-                // Φ = c1 u + c2 u² + c3 u³ with u = w/(a∞ √T) = M² m² x [1 + C2 x + C3 x²],
-                // x = w ι/a∞, ι = 1/(M m³ √T): one √ and one division (module docs)
-                let m2 = mach * mach;
-                let inv = L::cst(1.0) / ((t * b2).sqrt() * mach * b2);
-                let x = w * inv * (1.0 / self.a_inf);
-                let mut bracket = L::cst(1.0);
-                if order != PistonOrder::First {
-                    let gp1 = GAMMA + 1.0;
-                    let mut poly = (m2 * m2 * gp1 - b2 * 4.0) * 0.25 * x;
-                    if order == PistonOrder::Third {
-                        // (γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8, Horner in M²
-                        let num = (((m2 * gp1 + (2.0 * GAMMA * GAMMA - 7.0 * GAMMA - 5.0)) * m2
-                            + 10.0 * gp1)
-                            * m2
-                            - 12.0)
-                            * m2
-                            + 8.0;
-                        let mut c3 = num * (1.0 / 12.0);
-                        if self.set == CoefficientSet::ShockCorrected && w.re() > 0.0 {
-                            // compression: (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 more
-                            let shock =
-                                (m2 * (3.0 * GAMMA - 5.0) - (4.0 * GAMMA - 12.0)) * m2 - 8.0;
-                            c3 = c3 + m2 * m2 * shock * (gp1 / 96.0);
-                        }
-                        poly = poly + c3 * x * x;
-                    }
-                    bracket = bracket + poly;
-                }
-                m2 * b2 * x * bracket
-            }
-            set => {
-                let u = w / (t.sqrt() * self.a_inf);
-                let q = L::cst(1.0) / (mach * b2);
-                let [c1, c2, c3] =
-                    piston_coefficients_prepared(mach, b2, q, GAMMA, set, w.re() > 0.0);
-                let s = match order {
-                    PistonOrder::First => c1,
-                    PistonOrder::Second => c1 + c2 * u,
-                    PistonOrder::Third => c1 + (c2 + c3 * u) * u,
-                };
-                s * u
-            }
+        let u = w / (t.sqrt() * self.a_inf);
+        let q = L::cst(1.0) / (mach * b2);
+        let [c1, c2, c3] = piston_coefficients_prepared(mach, b2, q, GAMMA, self.set, w.re() > 0.0);
+        let s = match self.order {
+            PistonOrder::First => c1,
+            PistonOrder::Second => c1 + c2 * u,
+            PistonOrder::Third => c1 + (c2 + c3 * u) * u,
         };
-        [(p - 1.0) * self.p_inf + p * phi * (GAMMA * self.p_inf)]
+        [(p - 1.0) * self.p_inf + p * s * u * (GAMMA * self.p_inf)]
     }
 }
 
@@ -366,7 +392,7 @@ impl AeroModel {
                 };
                 MAX_CHAINS * self.n_c
             ],
-            gauge: vec![T::cst(0.0); self.n_c + 1],
+            gauge: vec![T::cst(0.0); MAX_CHAINS * (self.n_c + 1)],
             dp: vec![T::cst(0.0); nodes],
             forces: vec![T::cst(0.0); nodes - (self.n_c + 1)],
         }
@@ -436,6 +462,42 @@ impl AeroModel {
                 &mut ws.flow,
                 &mut ws.turn,
             )?;
+            let lanes = T::DIRECTIONS == 0 && !inclination && nodal.lanes();
+            if lanes {
+                // f64: the nodal increments of the group's chains in four lanes (unused lanes
+                // repeat chain 0), bit for bit the scalar NodalPiston
+                let lane = |c: usize| if c < chains.len() { c } else { 0 };
+                for i in 0..nc1 {
+                    let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
+                    let mut v = [[0.0; 4]; 5];
+                    for c in 0..4 {
+                        let (j, surface) = chains[lane(c)];
+                        let flow = &ws.flow[lane(c) * nc..];
+                        let (fa, fb) = (flow[a], flow[b]);
+                        let sign = match surface {
+                            Surface::Upper => 1.0,
+                            Surface::Lower => -1.0,
+                        };
+                        v[0][c] = ((fa.pressure_ratio + fb.pressure_ratio) * 0.5).re();
+                        v[1][c] = ((fa.mach + fb.mach) * 0.5).re();
+                        v[2][c] = ((fa.temperature_ratio + fb.temperature_ratio) * 0.5).re();
+                        v[3][c] = (wdot[j * nc1 + i] * sign).re();
+                        let shock = nodal.set == CoefficientSet::ShockCorrected && v[3][c] > 0.0;
+                        v[4][c] = if shock { 1.0 } else { 0.0 };
+                    }
+                    let compression = (v[4] != [0.0; 4]).then_some(Lanes(v[4]));
+                    let g = nodal.van_dyke(
+                        Lanes(v[0]),
+                        Lanes(v[1]),
+                        Lanes(v[2]),
+                        Lanes(v[3]),
+                        compression,
+                    );
+                    for c in 0..chains.len() {
+                        ws.gauge[c * nc1 + i] = T::cst(g.0[c]);
+                    }
+                }
+            }
             for (c, &(j, surface)) in chains.iter().enumerate() {
                 // sign: +1 upper, −1 lower (dF_z = ∓p dx; Δp = p_l − p_u)
                 let sign = match surface {
@@ -448,13 +510,13 @@ impl AeroModel {
                 let z = &ws.z[c * nc1..(c + 1) * nc1];
                 let slope = &ws.slope[c * nc..(c + 1) * nc];
                 let flow = &ws.flow[c * nc..(c + 1) * nc];
-                let gauge = &mut ws.gauge[..];
+                let gauge = &mut ws.gauge[c * nc1..(c + 1) * nc1];
                 if inclination {
                     let turn = &ws.turn[c * nc..(c + 1) * nc];
                     for (i, g) in gauge.iter_mut().enumerate() {
                         *g = inclination_gauge(i, sign, flow, slope, turn, wdot[i], &nodal);
                     }
-                } else {
+                } else if !lanes {
                     for (i, g) in gauge.iter_mut().enumerate() {
                         let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
                         let (fa, fb) = (flow[a], flow[b]);
@@ -520,17 +582,28 @@ impl AeroModel {
         for j in 1..=self.n_s {
             // rows j − 1, j, j + 1 (the tip row has no j + 1: its weights are 0)
             let rows = [(j - 1) * nc1, j * nc1, (j + 1).min(self.n_s) * nc1];
-            for i in 0..nc1 {
-                let l = &self.node_load[(j - 1) * nc1 + i];
-                // columns i − 1, i, i + 1 (clamped at the edges, where the weights are 0)
+            let [below, on, above] = rows.map(|r| &dp[r..r + nc1]);
+            let loads = &self.node_load[(j - 1) * nc1..j * nc1];
+            let out = &mut forces[(j - 1) * nc1..j * nc1];
+            // the edge nodes: columns clamped (their missing neighbours have weight 0)
+            for i in [0, nc] {
+                let l = &loads[i];
                 let cols = [i.saturating_sub(1), i, (i + 1).min(nc)];
                 let mut f = T::cst(0.0);
-                for (r, row) in rows.iter().enumerate() {
-                    for (c, col) in cols.iter().enumerate() {
-                        f = f + dp[row + col] * l[3 * r + c];
+                for (r, row) in [below, on, above].iter().enumerate() {
+                    for (c, &col) in cols.iter().enumerate() {
+                        f = f + row[col] * l[3 * r + c];
                     }
                 }
-                forces[(j - 1) * nc1 + i] = f;
+                out[i] = f;
+            }
+            // interior nodes: the three rows summed separately
+            let row = |x: &[T], l: &[f64]| x[0] * l[0] + x[1] * l[1] + x[2] * l[2];
+            for i in 1..nc {
+                let l = &loads[i];
+                out[i] = row(&below[i - 1..i + 2], &l[0..3])
+                    + row(&on[i - 1..i + 2], &l[3..6])
+                    + row(&above[i - 1..i + 2], &l[6..9]);
             }
         }
     }
@@ -694,8 +767,9 @@ mod tests {
         (dp, [fz, fx, my, my + aero.hinge_x * fz])
     }
 
-    /// The optimised evaluation (tangent-form marching, series and Newton paths of the
-    /// turns, interleaved marches, half-angle nodal inclinations, shared divisions)
+    /// The optimised evaluation (tangent-form marching, the small-turn series in four lanes,
+    /// series and Newton paths of the larger turns, interleaved marches, nodal increments in
+    /// lanes, half-angle nodal inclinations, shared divisions, gathered nodal forces)
     /// reproduces the literal method: Δp to 1e−13 p∞, the resultants to 1e−12 of their
     /// scale q∞ S_ref (c̄), for deformed and moving fins at several conditions, every
     /// piston order and coefficient set. (Against the previous, angle-based implementation
@@ -778,6 +852,28 @@ mod tests {
                 AeroSettings {
                     piston_order: PistonOrder::First,
                     coefficients: CoefficientSet::Lighthill,
+                    ..d
+                },
+            ),
+            // large deformation and velocity: turns of every path (series of low and full
+            // order, general relations) side by side within one step of the lanes
+            (
+                2.51,
+                108e3,
+                1.0,
+                [3e-3, -2e-3, 1e-3, 5e-4],
+                [1.5, -2.0, 1.0, 0.5],
+                d,
+            ),
+            // high Mach number, the shock-corrected c3 in the nodal lanes (motion downwash)
+            (
+                6.0,
+                100e3,
+                2.0,
+                [5e-4, 3e-4, -2e-4, 1e-4],
+                [0.4, -0.3, 0.2, 0.1],
+                AeroSettings {
+                    coefficients: CoefficientSet::ShockCorrected,
                     ..d
                 },
             ),

@@ -52,8 +52,7 @@
 //! same order.
 
 use crate::aerodynamics::dual::{lift, LocalFunction, Scalar};
-use crate::aerodynamics::lanes::Lanes;
-use std::ops::{Add, Div, Mul, Sub};
+use crate::aerodynamics::lanes::{Arithmetic, Lanes};
 
 /// Largest series parameter u = |h| R(s1)/s1 of [`small_turn`].
 pub const SMALL_TURN_LIMIT: f64 = 2e-3;
@@ -79,43 +78,6 @@ pub struct SmallTurn<T> {
     pub pressure_ratio: T,
     /// T2/T1.
     pub temperature_ratio: T,
-}
-
-/// The arithmetic of the series: a [`Scalar`], or four lanes of `f64` ([`Lanes`]).
-trait Arithmetic:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Add<f64, Output = Self>
-    + Sub<f64, Output = Self>
-    + Mul<f64, Output = Self>
-{
-    fn splat(v: f64) -> Self;
-    fn root(self) -> Self;
-}
-
-impl<T: Scalar> Arithmetic for T {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        T::cst(v)
-    }
-    #[inline(always)]
-    fn root(self) -> Self {
-        self.sqrt()
-    }
-}
-
-impl Arithmetic for Lanes {
-    #[inline(always)]
-    fn splat(v: f64) -> Self {
-        Lanes([v; 4])
-    }
-    #[inline(always)]
-    fn root(self) -> Self {
-        self.sqrt()
-    }
 }
 
 /// The series of the module docs: [s2, M2, T2/T1, p2/p1, 1/s2] from s1, r = 1/s1 and τ.
@@ -238,11 +200,14 @@ fn parameter(s1: f64, inv_s1: f64, tan_delta: f64) -> Option<f64> {
 /// [`SMALL_TURN_COTANGENT`], non-finite input): the general relations apply there.
 #[inline(always)]
 pub fn small_turn<T: Scalar>(s1: T, inv_s1: f64, tan_delta: T) -> Option<SmallTurn<T>> {
-    let u = parameter(s1.re(), inv_s1, tan_delta.re())?;
-    let series = Series {
-        inv_s1,
-        full: u > FULL_ORDER_FROM,
-    };
+    let (s, t) = (s1.re(), tan_delta.re());
+    let u = parameter(s, inv_s1, t)?;
+    let full = u > FULL_ORDER_FROM;
+    if T::DIRECTIONS > 0 && t <= 0.0 {
+        // an expansion with derivatives: those of the exact relation at the series values
+        return Some(expansion_with_derivatives(s1, inv_s1, tan_delta, full));
+    }
+    let series = Series { inv_s1, full };
     let [s2, mach, t21, p21, inv_s2] = lift(&series, [s1, tan_delta]);
     Some(SmallTurn {
         mach_cotangent: s2,
@@ -251,6 +216,37 @@ pub fn small_turn<T: Scalar>(s1: T, inv_s1: f64, tan_delta: T) -> Option<SmallTu
         pressure_ratio: p21,
         temperature_ratio: t21,
     })
+}
+
+/// A small expansion (τ ≤ 0) with the derivatives of the exact relation (module docs of
+/// [`super::prandtl_meyer::expanded_mach_cotangent`]) at the series values:
+/// ∂s2/∂s1 = R(s2)/R(s1), ∂s2/∂τ = −R(s2)/(1 + τ²) (the turn is −atan τ),
+/// dM2 = (s2/M2) ds2, dT21/T21 = (γ−1)(s1 ds1/E1 − s2 ds2/E2), dp21/p21 = 3.5 dT21/T21. The
+/// values are those of the series, as for `f64`.
+#[inline]
+fn expansion_with_derivatives<T: Scalar>(
+    s1: T,
+    inv_s1: f64,
+    tan_delta: T,
+    full: bool,
+) -> SmallTurn<T> {
+    let (s, t) = (s1.re(), tan_delta.re());
+    let [s2, mach, t21, p21, inv_s2] = series(s, inv_s1, t, None, full.then_some(1.0));
+    let rate = |x: f64, inv: f64| 1.2 * inv * inv + 1.4 + 0.2 * x * x;
+    let r2 = rate(s2, inv_s2);
+    let ds2 = [r2 / rate(s, inv_s1), -r2 / (1.0 + t * t)];
+    let (e1, e2) = (1.2 + 0.2 * s * s, 1.2 + 0.2 * s2 * s2);
+    // d ln T21 = 0.4 s1/E1 ds1 − 0.4 s2/E2 ds2
+    let (a, b) = (0.4 * s / e1, 0.4 * s2 / e2);
+    let dlt = [a - b * ds2[0], -b * ds2[1]];
+    let x = [s1, tan_delta];
+    SmallTurn {
+        mach_cotangent: T::chain_n(&x, s2, &ds2),
+        inv_cotangent: inv_s2,
+        mach: T::chain_n(&x, mach, &ds2.map(|d| s2 / mach * d)),
+        pressure_ratio: T::chain_n(&x, p21, &dlt.map(|d| 3.5 * p21 * d)),
+        temperature_ratio: T::chain_n(&x, t21, &dlt.map(|d| t21 * d)),
+    }
 }
 
 /// [`small_turn`] of four flows at once, lane by lane the same numbers: `None` unless every

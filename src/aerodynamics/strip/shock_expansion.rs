@@ -20,9 +20,12 @@
 //! Mach number carried with its cotangent s = √(M² − 1), the weak shock from tan δ
 //! ([`weak_shock_from_tangent`]: Halley's iteration on the θ–β–M cubic) and the expansion
 //! in s ([`expanded_mach_cotangent`]: a Taylor series for small turns, Newton's method on
-//! a cancellation-free difference of ν for moderate ones). Small turns thus need no
-//! transcendental function. [`turn_flow`] keeps the angle form with the general relations
-//! as the reference; the two agree to ~1e−14 (tests).
+//! a cancellation-free difference of ν for moderate ones). Small turns of either sign
+//! (series parameter u ≤ 2e−3) go to the series of [`small_turn`] first: no iteration, no
+//! transcendental function, one division (1/s carried in [`MarchState`]); where every chain
+//! of [`march_chains`] turns by such a small turn the `f64` chains are evaluated together in
+//! four lanes ([`small_turns`]), bit for bit the scalar result. [`turn_flow`] keeps the
+//! angle form with the general relations as the reference; the two agree to ~1e−14 (tests).
 
 use crate::aerodynamics::dual::Scalar;
 use crate::aerodynamics::gas::free_stream::GAMMA;
