@@ -664,6 +664,30 @@ mod tests {
         }
     }
 
+    /// [`lift`] gives what evaluating the function in `Dual` arithmetic gives: the value
+    /// bit for bit (the same f64 operations), the derivatives to rounding; and `f` itself
+    /// for `f64`.
+    #[test]
+    fn lift_is_the_chain_rule() {
+        struct F;
+        impl LocalFunction<2, 2> for F {
+            fn eval<L: Scalar>(&self, [x, y]: [L; 2]) -> [L; 2] {
+                [x * y.sin() / (x + 2.0), (x * x + y * y).sqrt()]
+            }
+        }
+        let x = Dual::<3>::new(0.7, [1.0, 0.5, -2.0]);
+        let y = Dual::<3>::new(-1.2, [0.0, 3.0, 0.25]);
+        let lifted = lift(&F, [x, y]);
+        let direct = F.eval([x, y]);
+        for (a, b) in lifted.iter().zip(&direct) {
+            assert_eq!(a.re, b.re);
+            for k in 0..3 {
+                assert_relative_eq!(a.eps[k], b.eps[k], max_relative = 1e-14);
+            }
+        }
+        assert_eq!(lift(&F, [0.7, -1.2]), F.eval([0.7, -1.2]));
+    }
+
     #[test]
     fn several_directions_at_once() {
         // g(x, y) = x² y + sin(x y): ∂g/∂x = 2xy + y cos(xy), ∂g/∂y = x² + x cos(xy)

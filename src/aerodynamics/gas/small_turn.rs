@@ -47,11 +47,12 @@
 //! downstream flow supersonic).
 //!
 //! 1/s is carried from turn to turn: it shares the division of T2/T1, 1/(s2 E2). The `Dual`
-//! derivatives come from the series itself, evaluated with two local directions (s1, τ) and
-//! applied by [`lift`]: they agree with the derivatives of the general relations to the
-//! same order.
+//! values are those of the series; their derivatives are those of the exact relations at
+//! the series values (the Prandtl–Meyer ODE for an expansion; the implicit derivative of the
+//! weak root of the θ–β–M cubic and the Rankine–Hugoniot relations for a compression),
+//! applied in the two local directions (s1, τ) to the `Dual` parts.
 
-use crate::aerodynamics::dual::{lift, LocalFunction, Scalar};
+use crate::aerodynamics::dual::{Dual, Scalar};
 use crate::aerodynamics::lanes::{Arithmetic, Lanes};
 
 /// Largest series parameter u = |h| R(s1)/s1 of [`small_turn`].
@@ -162,28 +163,6 @@ fn series<L: Arithmetic>(s1: L, r: L, tau: L, compression: Option<L>, full: Opti
     [s2, (s2 * s2 + 1.0).root(), t21, p21, e2 * inv]
 }
 
-/// The series as a function of (s1, τ), with 1/s1 given, for [`lift`].
-struct Series {
-    inv_s1: f64,
-    full: bool,
-}
-
-impl LocalFunction<2, 5> for Series {
-    #[inline(always)]
-    fn eval<L: Scalar>(&self, [s1, tau]: [L; 2]) -> [L; 5] {
-        // 1/s1 with its derivative −1/s1² (carried, not divided)
-        let r = s1.chain(self.inv_s1, -self.inv_s1 * self.inv_s1);
-        let one = L::cst(1.0);
-        series(
-            s1,
-            r,
-            tau,
-            (tau.re() > 0.0).then_some(one),
-            self.full.then_some(one),
-        )
-    }
-}
-
 /// The series parameter u ≈ |τ| R(s1)/s1 (|h| ≤ |τ|; R/s = 1.2/s³ + 1.4/s + 0.2 s) where the
 /// series apply (module docs), `None` elsewhere (also for NaN).
 #[inline(always)]
@@ -203,19 +182,71 @@ pub fn small_turn<T: Scalar>(s1: T, inv_s1: f64, tan_delta: T) -> Option<SmallTu
     let (s, t) = (s1.re(), tan_delta.re());
     let u = parameter(s, inv_s1, t)?;
     let full = u > FULL_ORDER_FROM;
-    if T::DIRECTIONS > 0 && t <= 0.0 {
-        // an expansion with derivatives: those of the exact relation at the series values
-        return Some(expansion_with_derivatives(s1, inv_s1, tan_delta, full));
+    if T::DIRECTIONS == 0 {
+        let compression = (t > 0.0).then_some(1.0);
+        let [s2, mach, t21, p21, inv_s2] = series(s, inv_s1, t, compression, full.then_some(1.0));
+        return Some(SmallTurn {
+            mach_cotangent: T::cst(s2),
+            inv_cotangent: inv_s2,
+            mach: T::cst(mach),
+            pressure_ratio: T::cst(p21),
+            temperature_ratio: T::cst(t21),
+        });
     }
-    let series = Series { inv_s1, full };
-    let [s2, mach, t21, p21, inv_s2] = lift(&series, [s1, tan_delta]);
-    Some(SmallTurn {
-        mach_cotangent: s2,
-        inv_cotangent: inv_s2.re(),
-        mach,
-        pressure_ratio: p21,
-        temperature_ratio: t21,
+    // with derivatives: those of the exact relation at the series values
+    Some(if t > 0.0 {
+        shock_with_derivatives(s1, inv_s1, tan_delta, full)
+    } else {
+        expansion_with_derivatives(s1, inv_s1, tan_delta, full)
     })
+}
+
+/// A small compression (τ > 0) with the derivatives of the exact weak shock at the series
+/// values: the weak root z = cot β of the cubic c(z) = z³ + τA z² − s1² z + τB,
+/// A = ((γ+1)(1 + s1²) + 2)/2, B = ((γ−1)(1 + s1²) + 2)/2 (module docs of
+/// [`super::oblique_shock`]), from its series z = s1 + z1 τ + z2 τ² + z3 τ³ (derived as the
+/// κn), z1 = −3(1+w)²/(5w), z2 = 3(1+w)²(3w²+4w−9)/(50 s1⁵), z3 = −3(1+w)²(w+6)²/(125 s1⁸),
+/// polished by one Newton step on c; its derivatives dz = −(c_τ dτ + c_s ds1)/c_z; then,
+/// in two local directions, the Rankine–Hugoniot chain M1n² = (1 + s1²)/(1 + z²),
+/// p2/p1 = (7M1n² − 1)/6, T2/T1 = (p2/p1)(0.4 M1n² + 2)/(2.4 M1n²),
+/// M2² = (1 + 0.2 M1n²)/(1.4 M1n² − 0.2) (1 + z²)(1 + τ²)/(1 − zτ)² (γ = 1.4).
+#[inline]
+fn shock_with_derivatives<T: Scalar>(s1: T, inv_s1: f64, tan_delta: T, full: bool) -> SmallTurn<T> {
+    let (s, t) = (s1.re(), tan_delta.re());
+    let [s2, mach, t21, p21, inv_s2] = series(s, inv_s1, t, Some(1.0), full.then_some(1.0));
+    let (w, r) = (s * s, inv_s1);
+    let (r2, m_sq) = (r * r, 1.0 + w);
+    let q = m_sq * m_sq;
+    let z1 = -0.6 * q * r2;
+    let z2 = 0.06 * q * ((3.0 * w + 4.0) * w - 9.0) * r2 * r2 * r;
+    let z3 = -0.024 * q * (w + 6.0) * (w + 6.0) * r2 * r2 * r2 * r2;
+    let (a, b) = (1.2 * m_sq + 1.0, 0.2 * m_sq + 1.0);
+    let mut z = s + t * (z1 + t * (z2 + t * z3));
+    let c_z = |z: f64| (3.0 * z + 2.0 * t * a) * z - w;
+    z -= (((z + t * a) * z - w) * z + t * b) / c_z(z);
+    // implicit derivatives of the root
+    let inv_cz = 1.0 / c_z(z);
+    let c_tau = a * z * z + b;
+    let c_s = (2.4 * t * z * z - 2.0 * z + 0.4 * t) * s;
+    let zd = Dual::<2>::new(z, [-c_s * inv_cz, -c_tau * inv_cz]);
+    let (sd, td) = (Dual::<2>::variable(s, 0), Dual::<2>::variable(t, 1));
+    let one_p_z2 = zd * zd + 1.0;
+    let mn1 = (sd * sd + 1.0) / one_p_z2;
+    let p = (mn1 * 7.0 - 1.0) * (1.0 / 6.0);
+    let temperature = p * (mn1 * 0.4 + 2.0) / (mn1 * 2.4);
+    let one_m_zt = Dual::<2>::cst(1.0) - zd * td;
+    let m2_sq =
+        (mn1 * 0.2 + 1.0) / (mn1 * 1.4 - 0.2) * one_p_z2 * (td * td + 1.0) / (one_m_zt * one_m_zt);
+    let mach_d = m2_sq.sqrt();
+    let s2_d = (m2_sq - 1.0).sqrt();
+    let x = [s1, tan_delta];
+    SmallTurn {
+        mach_cotangent: T::chain_n(&x, s2, &s2_d.eps),
+        inv_cotangent: inv_s2,
+        mach: T::chain_n(&x, mach, &mach_d.eps),
+        pressure_ratio: T::chain_n(&x, p21, &p.eps),
+        temperature_ratio: T::chain_n(&x, t21, &temperature.eps),
+    }
 }
 
 /// A small expansion (τ ≤ 0) with the derivatives of the exact relation (module docs of
