@@ -35,14 +35,28 @@
 //! Everything is generic over [`Scalar`], so the exact derivatives of every output with
 //! respect to the structural state come from forward-mode dual numbers.
 //!
-//! Cost (ATM 20 × 44): per segment a turn relation (rational, no transcendental function
-//! for the small turns of the flat; see [`super::strip::shock_expansion::turn_from_tangents`]),
-//! per node two √ and one division; the marches of two strips (four surfaces) are
-//! interleaved; no allocation. See `benches/aero.rs`.
+//! With the motion downwash the LPT increment is, with u = w/a_SE, m² = M_SE² − 1 and the
+//! coefficients of [`super::strip::piston_coefficients`],
+//! Φ = c1 u + c2 u² + c3 u³ = M² m² x [1 + C2 x + C3 x²], x = w ι/a∞, ι = 1/(M m³ √(T/T∞)),
+//! C2 = ((γ+1)M⁴ − 4m²)/4, C3 = [(γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8]/12 (plus the
+//! shock correction (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 in compression), P_PT = γ P_SE Φ:
+//! one √ and one division per node (from c1 u = M w/(a∞ m √T), 1/(T m⁴) = M² m² ι²,
+//! 1/(M m⁷ T^(3/2)) = M² m² ι³).
+//!
+//! Cost (ATM 20 × 44): per segment one turn; the small turns of the flat and the bevels
+//! (all but the leading edge and the bevel breaks) by the series of
+//! [`super::gas::small_turn`] (one division, no iteration), the four surfaces of two strips
+//! together in [`Lanes`] (`f64`); per node one √ and one division, the four surfaces in
+//! lanes as well (`f64`, Van Dyke coefficients). For `Dual`, the nodal increment and the
+//! small turns are evaluated with 4, respectively 2, local directions and their Jacobians
+//! applied to the `Dual` parts ([`lift`]), so that their cost does not grow with the number
+//! of directions. The nodal forces are gathered node by node from a precomputed 3 × 3
+//! stencil. No allocation. See `benches/aero.rs`.
 
-use super::dual::Scalar;
+use super::dual::{lift, LocalFunction, Scalar};
 use super::gas::free_stream::{FreeStream, GAMMA};
-use super::strip::piston_coefficients::CoefficientSet;
+use super::lanes::{Arithmetic, Lanes};
+use super::strip::piston_coefficients::{piston_coefficients_prepared, CoefficientSet};
 use super::strip::piston_theory::{piston_increment_prepared, PistonDownwash, PistonOrder};
 use super::strip::shock_expansion::{
     march_chains, EnvelopeLimit, OutOfEnvelope, SegmentFlow, Surface, MAX_CHAINS,
@@ -89,8 +103,11 @@ pub struct AeroModel {
     thickness: Vec<f64>,
     /// Per strip and segment (strip-major), the integration weights.
     segments: Vec<SegmentWeights>,
-    /// Per element, ∫ N_a N_b dA (row-major 4 × 4) \[m²\].
-    element_load: Vec<[f64; 16]>,
+    /// Per off-root node a (mesh order from node n_c + 1), the consistent-load weights
+    /// Σ_e ∫ N_a N_b dA of the nodes b of its 3 × 3 neighbourhood (spanwise row j − 1..j + 1,
+    /// then chordwise column i − 1..i + 1; 0 where there is no such node or no shared
+    /// element) \[m²\].
+    node_load: Vec<[f64; 9]>,
     /// Reference area S_ref \[m²\] and length c̄ \[m\].
     pub reference_area: f64,
     pub reference_length: f64,
@@ -133,6 +150,8 @@ pub struct AeroWorkspace<T> {
     slope: Vec<T>,
     turn: Vec<T>,
     flow: Vec<SegmentFlow<T>>,
+    /// The gauge pressures of each chain's nodes \[Pa\].
+    gauge: Vec<T>,
     /// Net transverse pressure Δp at each node \[Pa\].
     pub dp: Vec<T>,
     /// Transverse force on the w DOF of each off-root node \[N\] (node − n_c − 1).
@@ -163,6 +182,162 @@ fn mean_angle_tangent<T: Scalar>(sa: T, sb: T, tau: T) -> (T, T) {
     }
 }
 
+/// The free-stream and method constants of the nodal LPT increment.
+struct NodalPiston {
+    p_inf: f64,
+    a_inf: f64,
+    tan_alpha: f64,
+    order: PistonOrder,
+    set: CoefficientSet,
+}
+
+impl NodalPiston {
+    /// Whether [`NodalPiston::van_dyke`] serves the coefficient set.
+    fn lanes(&self) -> bool {
+        matches!(
+            self.set,
+            CoefficientSet::VanDyke | CoefficientSet::ShockCorrected
+        )
+    }
+
+    /// The gauge pressure for the Van Dyke coefficients (and the shock-corrected c3 where
+    /// `compression` is 1): Φ = c1 u + c2 u² + c3 u³ with u = w/(a∞ √T) as
+    /// M² m² x [1 + C2 x + C3 x²], x = w ι/a∞, ι = 1/(M m³ √T), m² = M² − 1: one √ and one
+    /// division (module docs).
+    #[inline(always)]
+    fn van_dyke<L: Arithmetic>(&self, p: L, mach: L, t: L, w: L, compression: Option<L>) -> L {
+        let b2 = (mach - 1.0) * (mach + 1.0);
+        let m2 = mach * mach;
+        let inv = L::splat(1.0) / ((t * b2).root() * mach * b2);
+        let x = w * inv * (1.0 / self.a_inf);
+        let mut bracket = L::splat(1.0);
+        if self.order != PistonOrder::First {
+            let gp1 = GAMMA + 1.0;
+            let mut poly = (m2 * m2 * gp1 - b2 * 4.0) * 0.25 * x;
+            if self.order == PistonOrder::Third {
+                // (γ+1)M⁸ + (2γ²−7γ−5)M⁶ + 10(γ+1)M⁴ − 12M² + 8, Horner in M²
+                let num = (((m2 * gp1 + (2.0 * GAMMA * GAMMA - 7.0 * GAMMA - 5.0)) * m2
+                    + 10.0 * gp1)
+                    * m2
+                    - 12.0)
+                    * m2
+                    + 8.0;
+                let mut c3 = num * (1.0 / 12.0);
+                if let Some(mask) = compression {
+                    // (γ+1)M⁴[(3γ−5)M⁴ − (4γ−12)M² − 8]/96 more
+                    let shock = (m2 * (3.0 * GAMMA - 5.0) - (4.0 * GAMMA - 12.0)) * m2 - 8.0;
+                    c3 = c3 + m2 * m2 * shock * (gp1 / 96.0) * mask;
+                }
+                poly = poly + c3 * x * x;
+            }
+            bracket = bracket + poly;
+        }
+        let phi = m2 * b2 * x * bracket;
+        (p - 1.0) * self.p_inf + p * phi * (GAMMA * self.p_inf)
+    }
+}
+
+/// The gauge pressure p − p∞ \[Pa\] of a node with the motion downwash (w0 = 0,
+/// [`PistonDownwash::Motion`]) from its SE state p/p∞, M, T/T∞ and its normal velocity into
+/// the flow w [m/s] (module docs), as a function of these four arguments for [`lift`].
+impl LocalFunction<4, 1> for NodalPiston {
+    #[inline(always)]
+    fn eval<L: Scalar>(&self, [p, mach, t, w]: [L; 4]) -> [L; 1] {
+        if self.lanes() {
+            let shock = self.set == CoefficientSet::ShockCorrected && w.re() > 0.0;
+            return [self.van_dyke(p, mach, t, w, shock.then_some(L::cst(1.0)))];
+        }
+        let b2 = (mach - 1.0) * (mach + 1.0);
+        let u = w / (t.sqrt() * self.a_inf);
+        let q = L::cst(1.0) / (mach * b2);
+        let [c1, c2, c3] = piston_coefficients_prepared(mach, b2, q, GAMMA, self.set, w.re() > 0.0);
+        let s = match self.order {
+            PistonOrder::First => c1,
+            PistonOrder::Second => c1 + c2 * u,
+            PistonOrder::Third => c1 + (c2 + c3 * u) * u,
+        };
+        [(p - 1.0) * self.p_inf + p * s * u * (GAMMA * self.p_inf)]
+    }
+}
+
+/// The gauge pressure p − p∞ \[Pa\] of node `i` of a chain with the steady downwash of the
+/// surface inclination ([`PistonDownwash::SurfaceInclination`], module docs), from the
+/// chain's segment flows, slopes and turn tangents; `sign` +1 upper, −1 lower.
+#[inline]
+fn inclination_gauge<T: Scalar>(
+    i: usize,
+    sign: f64,
+    flow: &[SegmentFlow<T>],
+    slope: &[T],
+    turn: &[T],
+    wdot: T,
+    c: &NodalPiston,
+) -> T {
+    let (a, b) = (i.saturating_sub(1), i.min(flow.len() - 1));
+    let (fa, fb) = (flow[a], flow[b]);
+    // nodal averages; tan φ = num/den (module docs)
+    let (p_ratio, mach, t_ratio, num, den) = if a == b {
+        (
+            fa.pressure_ratio,
+            fa.mach,
+            fa.temperature_ratio,
+            slope[a],
+            T::cst(1.0),
+        )
+    } else {
+        let (num, den) = mean_angle_tangent(slope[a], slope[b], turn[b]);
+        (
+            (fa.pressure_ratio + fb.pressure_ratio) * 0.5,
+            (fa.mach + fb.mach) * 0.5,
+            (fa.temperature_ratio + fb.temperature_ratio) * 0.5,
+            num,
+            den,
+        )
+    };
+    // tan δ_s = ±tan(φ − α) = ±(num − tan α den)/(num tan α + den), u1 = ±ẇ/a_SE and the
+    // piston coefficients' 1/(M m²), m² = M² − 1, over one common division
+    let incl_den = num * c.tan_alpha + den;
+    let a_se = t_ratio.sqrt() * c.a_inf;
+    let b2 = (mach - 1.0) * (mach + 1.0);
+    let (d1, d2) = (incl_den * a_se, mach * b2);
+    let inv = T::cst(1.0) / (d1 * d2);
+    let u0 = mach * (num - den * c.tan_alpha) * a_se * d2 * inv * sign;
+    let u1 = wdot * incl_den * d2 * inv * sign;
+    let p_pt = piston_increment_prepared(
+        p_ratio * c.p_inf,
+        mach,
+        b2,
+        d1 * inv,
+        u0,
+        u1,
+        c.order,
+        c.set,
+        GAMMA,
+    );
+    (p_ratio - 1.0) * c.p_inf + p_pt
+}
+
+/// The 3 × 3 gather weights of [`AeroModel::node_load`] from the element matrices
+/// ∫ N_a N_b dA (row-major 4 × 4; element (i, j) has the nodes (i, j), (i+1, j), (i+1, j+1),
+/// (i, j+1)).
+fn node_load(n_c: usize, n_s: usize, element_load: &[[f64; 16]]) -> Vec<[f64; 9]> {
+    let nc1 = n_c + 1;
+    let mut out = vec![[0.0; 9]; (n_s + 1) * nc1];
+    for j in 0..n_s {
+        for i in 0..n_c {
+            let l = &element_load[j * n_c + i];
+            let nodes = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            for (a, &(ia, ja)) in nodes.iter().enumerate() {
+                for (b, &(ib, jb)) in nodes.iter().enumerate() {
+                    let slot = 3 * (jb + 1 - ja) + (ib + 1 - ia);
+                    out[ja * nc1 + ia][slot] += l[4 * a + b];
+                }
+            }
+        }
+    }
+    out
+}
+
 impl AeroModel {
     /// The aerodynamic model on the structural grid.
     pub fn new(fin: &Fin, structure: &StructuralModel, settings: AeroSettings) -> Self {
@@ -189,7 +364,7 @@ impl AeroModel {
             n_s,
             thickness: mesh.thickness.clone(),
             segments,
-            element_load: structure.element_load.clone(),
+            node_load: node_load(n_c, n_s, &structure.element_load),
             reference_area: fin.planform_area(),
             reference_length: fin.mean_aerodynamic_chord(),
             hinge_x: fin.definition().hinge.x_root,
@@ -217,6 +392,7 @@ impl AeroModel {
                 };
                 MAX_CHAINS * self.n_c
             ],
+            gauge: vec![T::cst(0.0); MAX_CHAINS * (self.n_c + 1)],
             dp: vec![T::cst(0.0); nodes],
             forces: vec![T::cst(0.0); nodes - (self.n_c + 1)],
             root_forces: vec![T::cst(0.0); self.n_c + 1],
@@ -255,7 +431,13 @@ impl AeroModel {
         let (mut fz, mut fx, mut my) = (zero, zero, zero);
         let tan_alpha = fs.alpha.tan();
         let (p_inf, a_inf) = (fs.pressure, fs.speed_of_sound);
-        let (order, set) = (self.settings.piston_order, self.settings.coefficients);
+        let nodal = NodalPiston {
+            p_inf,
+            a_inf,
+            tan_alpha,
+            order: self.settings.piston_order,
+            set: self.settings.coefficients,
+        };
         let inclination = self.settings.piston_downwash == PistonDownwash::SurfaceInclination;
         // Strips in groups of MAX_CHAINS/2: the marches of a group's surfaces interleaved.
         let group = MAX_CHAINS / 2;
@@ -298,6 +480,42 @@ impl AeroModel {
                 &mut ws.flow,
                 &mut ws.turn,
             )?;
+            let lanes = T::DIRECTIONS == 0 && !inclination && nodal.lanes();
+            if lanes {
+                // f64: the nodal increments of the group's chains in four lanes (unused lanes
+                // repeat chain 0), bit for bit the scalar NodalPiston
+                let lane = |c: usize| if c < chains.len() { c } else { 0 };
+                for i in 0..nc1 {
+                    let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
+                    let mut v = [[0.0; 4]; 5];
+                    for c in 0..4 {
+                        let (j, surface) = chains[lane(c)];
+                        let flow = &ws.flow[lane(c) * nc..];
+                        let (fa, fb) = (flow[a], flow[b]);
+                        let sign = match surface {
+                            Surface::Upper => 1.0,
+                            Surface::Lower => -1.0,
+                        };
+                        v[0][c] = ((fa.pressure_ratio + fb.pressure_ratio) * 0.5).re();
+                        v[1][c] = ((fa.mach + fb.mach) * 0.5).re();
+                        v[2][c] = ((fa.temperature_ratio + fb.temperature_ratio) * 0.5).re();
+                        v[3][c] = (wdot[j * nc1 + i] * sign).re();
+                        let shock = nodal.set == CoefficientSet::ShockCorrected && v[3][c] > 0.0;
+                        v[4][c] = if shock { 1.0 } else { 0.0 };
+                    }
+                    let compression = (v[4] != [0.0; 4]).then_some(Lanes(v[4]));
+                    let g = nodal.van_dyke(
+                        Lanes(v[0]),
+                        Lanes(v[1]),
+                        Lanes(v[2]),
+                        Lanes(v[3]),
+                        compression,
+                    );
+                    for c in 0..chains.len() {
+                        ws.gauge[c * nc1 + i] = T::cst(g.0[c]);
+                    }
+                }
+            }
             for (c, &(j, surface)) in chains.iter().enumerate() {
                 // sign: +1 upper, −1 lower (dF_z = ∓p dx; Δp = p_l − p_u)
                 let sign = match surface {
@@ -307,84 +525,49 @@ impl AeroModel {
                 let base = j * nc1;
                 let seg = &self.segments[j * nc..(j + 1) * nc];
                 let wdot = &wdot[base..base + nc1];
-                let dp = &mut ws.dp[base..base + nc1];
                 let z = &ws.z[c * nc1..(c + 1) * nc1];
                 let slope = &ws.slope[c * nc..(c + 1) * nc];
-                let turn = &ws.turn[c * nc..(c + 1) * nc];
                 let flow = &ws.flow[c * nc..(c + 1) * nc];
-                let mut p_prev = zero;
-                for i in 0..nc1 {
-                    let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
-                    let (fa, fb) = (flow[a], flow[b]);
-                    // nodal averages; tan φ = num/den (module docs)
-                    let (p_ratio, mach, t_ratio, num, den) = if a == b {
-                        let f = fa;
-                        (
-                            f.pressure_ratio,
-                            f.mach,
-                            f.temperature_ratio,
-                            slope[a],
-                            T::cst(1.0),
-                        )
-                    } else {
-                        let (num, den) = mean_angle_tangent(slope[a], slope[b], turn[b]);
-                        (
+                let gauge = &mut ws.gauge[c * nc1..(c + 1) * nc1];
+                if inclination {
+                    let turn = &ws.turn[c * nc..(c + 1) * nc];
+                    for (i, g) in gauge.iter_mut().enumerate() {
+                        *g = inclination_gauge(i, sign, flow, slope, turn, wdot[i], &nodal);
+                    }
+                } else if !lanes {
+                    for (i, g) in gauge.iter_mut().enumerate() {
+                        let (a, b) = (i.saturating_sub(1), i.min(nc - 1));
+                        let (fa, fb) = (flow[a], flow[b]);
+                        // nodal averages (exact for the end nodes, a = b)
+                        let [p, mach, t] = [
                             (fa.pressure_ratio + fb.pressure_ratio) * 0.5,
                             (fa.mach + fb.mach) * 0.5,
                             (fa.temperature_ratio + fb.temperature_ratio) * 0.5,
-                            num,
-                            den,
-                        )
-                    };
-                    // tan δ_s = ±tan(φ − α) = ±(num − tan α den)/(num tan α + den),
-                    // u1 = ±ẇ/a_SE and the piston coefficients' 1/(M m²), m² = M² − 1,
-                    // over one common division
-                    let incl_den = num * tan_alpha + den;
-                    let a_se = t_ratio.sqrt() * a_inf;
-                    let b2 = (mach - 1.0) * (mach + 1.0);
-                    let (d1, d2) = (incl_den * a_se, mach * b2);
-                    let inv = T::cst(1.0) / (d1 * d2);
-                    let u0 = if inclination {
-                        mach * (num - den * tan_alpha) * a_se * d2 * inv * sign
-                    } else {
-                        zero
-                    };
-                    let u1 = wdot[i] * incl_den * d2 * inv * sign;
-                    let p_se = p_ratio * p_inf;
-                    let p_pt = piston_increment_prepared(
-                        p_se,
-                        mach,
-                        b2,
-                        d1 * inv,
-                        u0,
-                        u1,
-                        order,
-                        set,
-                        GAMMA,
-                    );
-                    let gauge = (p_ratio - 1.0) * p_inf + p_pt;
+                        ];
+                        [*g] = lift(&nodal, [p, mach, t, wdot[i] * sign]);
+                    }
+                }
+                let dp = &mut ws.dp[base..base + nc1];
+                for (i, &g) in gauge.iter().enumerate() {
                     // Δp = P_lower − P_upper (the upper surface comes first)
                     dp[i] = match surface {
-                        Surface::Upper => -gauge,
-                        Surface::Lower => dp[i] + gauge,
+                        Surface::Upper => -g,
+                        Surface::Lower => dp[i] + g,
                     };
-                    if i > 0 {
-                        // exact integrals of the linear gauge pressure over segment i − 1
-                        let sw = &seg[i - 1];
-                        let (p0, p1) = (p_prev, gauge);
-                        let (z0, z1) = (z[i - 1], z[i]);
-                        let force = (p0 + p1) * sw.half_area;
-                        let x_moment = p0 * sw.x0w + p1 * sw.x1w;
-                        let z_moment = (p0 * (z0 * 2.0 + z1) + p1 * (z0 + z1 * 2.0))
-                            * (z1 - z0)
-                            * sw.sixth_width;
-                        // upper: dF_z = −p dx, dF_x = +p dz; lower: the opposite signs
-                        fz = fz - force * sign;
-                        fx = fx + force * slope[i - 1] * sign;
-                        // M_y = ∫ (z dF_x − x dF_z)
-                        my = my + (z_moment + x_moment) * sign;
-                    }
-                    p_prev = gauge;
+                }
+                for (k, sw) in seg.iter().enumerate() {
+                    // exact integrals of the linear gauge pressure over segment k
+                    let (p0, p1) = (gauge[k], gauge[k + 1]);
+                    let (z0, z1) = (z[k], z[k + 1]);
+                    let force = (p0 + p1) * sw.half_area;
+                    let x_moment = p0 * sw.x0w + p1 * sw.x1w;
+                    let z_moment =
+                        (p0 * (z0 * 2.0 + z1) + p1 * (z0 + z1 * 2.0)) * (z1 - z0) * sw.sixth_width;
+                    // upper: dF_z = −p dx, dF_x = +p dz; lower: the opposite signs
+                    fz = fz - force * sign;
+                    fx = fx + force * slope[k] * sign;
+                    // M_y = ∫ (z dF_x − x dF_z)
+                    my = my + (z_moment + x_moment) * sign;
                 }
             }
         }
@@ -410,35 +593,49 @@ impl AeroModel {
         Ok(r)
     }
 
-    /// Consistent forces on the w of every node, f_a = Σ_e Σ_b L^e_ab Δp_b: the off-root
-    /// nodes into `forces`, the root nodes into `root`.
+    /// Consistent forces on the w of every node, f_a = Σ_e Σ_b L^e_ab Δp_b, gathered node by
+    /// node over the 3 × 3 neighbourhood of the node ([`AeroModel::node_load`]): the
+    /// off-root nodes into `forces`, the root line into `root` (held by a clamp, carried into
+    /// the pitch of a spindle).
     fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T], root: &mut [T]) {
+        let nc1 = self.n_c + 1;
+        self.gather_row(dp, 0, root);
+        for j in 1..=self.n_s {
+            self.gather_row(dp, j, &mut forces[(j - 1) * nc1..j * nc1]);
+        }
+    }
+
+    /// The forces of node line j into `out` (n_c + 1 values).
+    fn gather_row<T: Scalar>(&self, dp: &[T], j: usize, out: &mut [T]) {
         let (nc, nc1) = (self.n_c, self.n_c + 1);
-        forces.iter_mut().for_each(|f| *f = T::cst(0.0));
-        root.iter_mut().for_each(|f| *f = T::cst(0.0));
-        for j in 0..self.n_s {
-            // element (i, j): nodes (i, j), (i+1, j), (i+1, j+1), (i, j+1); force index of
-            // node n is n − (n_c + 1) off the root, i on the root line j = 0
-            let (lo, hi) = (j * nc1, (j + 1) * nc1);
-            for i in 0..nc {
-                let l = &self.element_load[j * nc + i];
-                let p = [dp[lo + i], dp[lo + i + 1], dp[hi + i + 1], dp[hi + i]];
-                let row = |a: usize| {
-                    p[0] * l[4 * a]
-                        + p[1] * l[4 * a + 1]
-                        + p[2] * l[4 * a + 2]
-                        + p[3] * l[4 * a + 3]
-                };
-                if j > 0 {
-                    forces[lo + i - nc1] = forces[lo + i - nc1] + row(0);
-                    forces[lo + i + 1 - nc1] = forces[lo + i + 1 - nc1] + row(1);
-                } else {
-                    root[i] = root[i] + row(0);
-                    root[i + 1] = root[i + 1] + row(1);
+        // rows j − 1, j, j + 1 (the root row has no j − 1, the tip row no j + 1: their
+        // weights are 0)
+        let rows = [
+            j.saturating_sub(1) * nc1,
+            j * nc1,
+            (j + 1).min(self.n_s) * nc1,
+        ];
+        let [below, on, above] = rows.map(|r| &dp[r..r + nc1]);
+        let loads = &self.node_load[j * nc1..(j + 1) * nc1];
+        // the edge nodes: columns clamped (their missing neighbours have weight 0)
+        for i in [0, nc] {
+            let l = &loads[i];
+            let cols = [i.saturating_sub(1), i, (i + 1).min(nc)];
+            let mut f = T::cst(0.0);
+            for (r, row) in [below, on, above].iter().enumerate() {
+                for (c, &col) in cols.iter().enumerate() {
+                    f = f + row[col] * l[3 * r + c];
                 }
-                forces[hi + i + 1 - nc1] = forces[hi + i + 1 - nc1] + row(2);
-                forces[hi + i - nc1] = forces[hi + i - nc1] + row(3);
             }
+            out[i] = f;
+        }
+        // interior nodes: the three rows summed separately
+        let row = |x: &[T], l: &[f64]| x[0] * l[0] + x[1] * l[1] + x[2] * l[2];
+        for i in 1..nc {
+            let l = &loads[i];
+            out[i] = row(&below[i - 1..i + 2], &l[0..3])
+                + row(&on[i - 1..i + 2], &l[3..6])
+                + row(&above[i - 1..i + 2], &l[6..9]);
         }
     }
 
@@ -601,8 +798,9 @@ mod tests {
         (dp, [fz, fx, my, my + aero.hinge_x * fz])
     }
 
-    /// The optimised evaluation (tangent-form marching, series and Newton paths of the
-    /// turns, interleaved marches, half-angle nodal inclinations, shared divisions)
+    /// The optimised evaluation (tangent-form marching, the small-turn series in four lanes,
+    /// series and Newton paths of the larger turns, interleaved marches, nodal increments in
+    /// lanes, half-angle nodal inclinations, shared divisions, gathered nodal forces)
     /// reproduces the literal method: Δp to 1e−13 p∞, the resultants to 1e−12 of their
     /// scale q∞ S_ref (c̄), for deformed and moving fins at several conditions, every
     /// piston order and coefficient set. (Against the previous, angle-based implementation
@@ -688,6 +886,28 @@ mod tests {
                     ..d
                 },
             ),
+            // large deformation and velocity: turns of every path (series of low and full
+            // order, general relations) side by side within one step of the lanes
+            (
+                2.51,
+                108e3,
+                1.0,
+                [3e-3, -2e-3, 1e-3, 5e-4],
+                [1.5, -2.0, 1.0, 0.5],
+                d,
+            ),
+            // high Mach number, the shock-corrected c3 in the nodal lanes (motion downwash)
+            (
+                6.0,
+                100e3,
+                2.0,
+                [5e-4, 3e-4, -2e-4, 1e-4],
+                [0.4, -0.3, 0.2, 0.1],
+                AeroSettings {
+                    coefficients: CoefficientSet::ShockCorrected,
+                    ..d
+                },
+            ),
         ];
         for (mach, q, alpha, x, xd, settings) in cases {
             let (mach, q, alpha): (f64, f64, f64) = (mach, q, alpha);
@@ -751,6 +971,43 @@ mod tests {
                     forces[3 * n]
                 );
             }
+        }
+    }
+
+    /// The consistent forces of a uniform pressure, off-root and root line together, add up
+    /// to the pressure times the planform area (the root line's share is half a row of
+    /// elements), on an untapered and a tapered grid.
+    #[test]
+    fn nodal_forces_of_the_root_line_complete_the_total() {
+        for tip in [0.1, 0.05] {
+            let mut d = *Fin::default().definition();
+            d.planform.tip_chord = tip;
+            d.mesh.chordwise = 8;
+            d.mesh.spanwise = 6;
+            let fin = Fin::new(d).unwrap();
+            let s = StructuralModel::new(&fin);
+            let aero = AeroModel::new(&fin, &s, AeroSettings::default());
+            let dp = vec![1000.0; aero.node_count()];
+            let mut ws = aero.workspace::<f64>();
+            aero.nodal_forces(&dp, &mut ws.forces, &mut ws.root_forces);
+            let off: f64 = ws.forces.iter().sum();
+            let root: f64 = ws.root_forces.iter().sum();
+            let total = 1000.0 * fin.planform_area();
+            assert!(
+                (off + root - total).abs() < 1e-10 * total,
+                "{off} + {root} vs {total}"
+            );
+            // the root line carries the half row next to it
+            let row = 1000.0
+                * 0.5
+                * (fin.chord_at(0.0) + fin.chord_at(d.planform.span / 6.0))
+                * d.planform.span
+                / 6.0;
+            assert!(
+                (root - 0.5 * row).abs() < 0.02 * row,
+                "{root} vs {}",
+                0.5 * row
+            );
         }
     }
 
