@@ -142,3 +142,65 @@ fn freeplay_oscillator_period() {
         );
     }
 }
+
+/// An actuator command stepped from rest (δ = 0.01 rad at t = 1 ms, linear spring
+/// k_θ = 1000 N·m/rad, hinge damping 0.3 N·m·s/rad, 6 vectors, 10 % modal damping, 1 s;
+/// the hinge damping also damps the full order's content outside the modes), modal and full order: in still air the
+/// fin settles at the rigid rotation θ = δ (the command's exact static response, which the
+/// spindle basis holds); at M 2.5, q = 60 kPa it settles at the static aeroelastic
+/// equilibrium of the same inputs (reference: a simulation started there), and the actuator
+/// moment balances the hinge moment to the moment of the axial forces through the
+/// thickness (< 2 %).
+#[test]
+fn command_step_settles_at_the_static_response() {
+    let mut d = *spindle(1000.0, 0.0, 6).definition();
+    d.mount.hinge_damping = Some(0.3);
+    let fin = Fin::new(d).unwrap();
+    let model = std::sync::Arc::new(AeroelasticModel::new(&fin, AeroSettings::default()).unwrap());
+    let delta = 0.01;
+    for formulation in [Formulation::Modal, Formulation::FullOrder] {
+        for q in [0.0, 60e3] {
+            let settings = SimulationSettings {
+                formulation,
+                structural_damping: 0.1,
+                ..SimulationSettings::default()
+            };
+            let start = Inputs::new(2.5, q, 0.0);
+            let mut sim = Simulation::with_model(model.clone(), settings, start).unwrap();
+            sim.advance(1e-3).unwrap();
+            let inputs = Inputs { delta, ..start };
+            sim.set_inputs(inputs).unwrap();
+            for _ in 0..1000 {
+                sim.advance(1e-3).unwrap();
+            }
+            let o = sim.outputs();
+            let reference = Simulation::with_model(
+                model.clone(),
+                SimulationSettings {
+                    start_at_equilibrium: true,
+                    ..settings
+                },
+                inputs,
+            )
+            .unwrap()
+            .outputs();
+            let theta_ref = if q == 0.0 {
+                delta
+            } else {
+                reference.fin_rotation
+            };
+            let balance = (o.actuator_moment + o.hinge_moment).abs() / o.hinge_moment.abs();
+            eprintln!(
+                "{formulation:?}, q = {q}: θ = {:.9} rad (reference {theta_ref:.9}, {:+.2e}), M_act {:.5} N·m, M_hinge {:.5} N·m (balance {balance:.2e})",
+                o.fin_rotation,
+                o.fin_rotation / theta_ref - 1.0,
+                o.actuator_moment,
+                o.hinge_moment
+            );
+            assert!((o.fin_rotation / theta_ref - 1.0).abs() < 1e-4);
+            if q > 0.0 {
+                assert!(balance < 2e-2, "{balance}");
+            }
+        }
+    }
+}

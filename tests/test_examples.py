@@ -4,7 +4,8 @@
     cargo run --release -p fmu-build && cargo build --release -p aerofin-cli
     .venv/bin/python -m pytest -q tests/test_examples.py
 
-Runs examples/missile_pitch_loop.py (10 x 22 mesh, 0.5 s) and examples/envelope_sweep.py
+Runs examples/missile_pitch_loop.py (10 x 22 mesh, 0.5 s; once with an incidence step, once
+with free-play and no command) and examples/envelope_sweep.py
 (10 x 22 mesh, a 2 x 2 x 1 grid, Dask with 2 workers and sequential) as subprocesses with a
 timeout; checks exit status 0, that the CSV and PNG files exist and are non-empty, that each
 PNG is larger than 100 x 100 pixels with more than 1 % of its pixels differing from the
@@ -75,6 +76,15 @@ def test_missile_pitch_loop(tmp_path, fmu):
                "--plot", str(png)])
     assert "settling time" in out and "FAIL" not in out
     assert "(inside)" in out, "the default loop should stay inside the linear plate's validity"
+    assert "static balance" in out
+    check_png(png)
+
+
+def test_missile_pitch_loop_with_freeplay(tmp_path, fmu):
+    png = tmp_path / "lco.png"
+    out = run(["examples/missile_pitch_loop.py", "--fmu", fmu, "--mesh", "small", "--duration", "0.5",
+               "--alpha-cmd", "0", "--freeplay", "0.005", "--plot", str(png)])
+    assert "free-play limit cycle" in out and "FAIL" not in out
     check_png(png)
 
 

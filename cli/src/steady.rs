@@ -265,6 +265,10 @@ struct SteadyReport {
     tip_le_deflection: f64,
     tip_te_deflection: f64,
     tip_twist: f64,
+    /// fin rotation θ about the hinge axis [rad] (spindle mount; 0 when clamped)
+    fin_rotation: f64,
+    /// the actuator's moment on the fin about the hinge axis [N·m] (spindle; 0 clamped)
+    actuator_moment: f64,
     x: Vec<f64>,
     Q: Vec<f64>,
 }
@@ -284,7 +288,7 @@ pub fn steady(args: &SteadyArgs) -> Result<(), String> {
     } else {
         let c = &args.condition;
         print(&format!(
-            "{} loads at M = {}, q = {} Pa, alpha = {} deg\n  CN {:.6e}  CA {:.6e}  CM {:.6e}  CL {:.6e}  CD {:.6e}  CH {:.6e}\n  hinge moment {:.6e} N m   tip deflection {:.6e} m   tip twist {:.6e} deg\n  x = [{}]\n  Q = [{}]\n",
+            "{} loads at M = {}, q = {} Pa, alpha = {} deg\n  CN {:.6e}  CA {:.6e}  CM {:.6e}  CL {:.6e}  CD {:.6e}  CH {:.6e}\n  hinge moment {:.6e} N m   tip deflection {:.6e} m   tip twist {:.6e} deg\n  fin rotation {:.6e} deg   actuator moment {:.6e} N m\n  x = [{}]\n  Q = [{}]\n",
             if args.rigid { "rigid" } else { "static-equilibrium" },
             c.mach,
             c.q,
@@ -298,6 +302,8 @@ pub fn steady(args: &SteadyArgs) -> Result<(), String> {
             report.hinge_moment,
             report.tip_deflection,
             report.tip_twist.to_degrees(),
+            report.fin_rotation.to_degrees(),
+            report.actuator_moment,
             list(&report.x),
             list(&report.Q)
         ))
@@ -345,6 +351,10 @@ fn steady_report(model: &Arc<AeroelasticModel>, args: &SteadyArgs) -> Result<Ste
             tip_le_deflection: tip.leading_edge,
             tip_te_deflection: tip.trailing_edge,
             tip_twist: tip.twist,
+            fin_rotation: 0.0,
+            actuator_moment: model.mount.as_ref().map_or(0.0, |m| {
+                m.moment(0.0, 0.0, args.condition.delta.to_radians())
+            }),
             x: zero,
             Q: ws.q.clone(),
         });
@@ -380,6 +390,8 @@ fn steady_report(model: &Arc<AeroelasticModel>, args: &SteadyArgs) -> Result<Ste
         tip_le_deflection: o.tip_le_deflection,
         tip_te_deflection: o.tip_te_deflection,
         tip_twist: o.tip_twist,
+        fin_rotation: o.fin_rotation,
+        actuator_moment: o.actuator_moment,
         x: o.x.clone(),
         Q: ws.q.clone(),
     })

@@ -21,6 +21,7 @@ use super::eigen::{eigen, EigenError};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::structure::lanczos::dot;
 use crate::structure::sparse::SpdFactor;
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
@@ -352,8 +353,16 @@ pub fn full_equilibrium(
             .sum::<f64>()
             .sqrt();
         history.push(rnorm);
-        // Subspace coordinates of u and the Newton step for them.
-        let p = subspace_coordinates(model, &u, n);
+        // Subspace coordinates of u and the Newton step for them. The coordinates are the
+        // K-orthogonal ones, p = Ω⁻² Φᵀ K u (Φᵀ K Φ = Ω²): with them K u = F splits
+        // exactly into Ω² p = Φᵀ F on the subspace and the K-orthogonal complement, for
+        // eigenvectors (where p = Φᵀ M u) and for the spindle's Ritz vectors alike.
+        let k_coordinates = |v: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|k| dot(model.modes.shape(k), v) / omega2[k])
+                .collect()
+        };
+        let p = k_coordinates(&ku);
         let residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * p[k]).collect();
         let tangent = DMatrix::from_fn(n, n, |r, c| if r == c { omega2[r] } else { 0.0 }) - &jq;
         let dp = tangent.lu().solve(&DVector::from_vec(residual)).ok_or(
@@ -361,10 +370,11 @@ pub fn full_equilibrium(
                 iteration: history.len(),
             },
         )?;
-        // Complement by the fixed point: q⊥ = P⊥ K⁻¹ F.
+        // Complement by the fixed point: u⊥ = P⊥ K⁻¹ F, with K u_fp = F the coordinates of
+        // u_fp are Ω⁻² Φᵀ F.
+        let p_fp = k_coordinates(&f_full);
         let mut u_fp = f_full.clone();
         factor.solve_in_place(&mut u_fp);
-        let p_fp = subspace_coordinates(model, &u_fp, n);
         let mut u_new = u_fp;
         for k in 0..n {
             let shape = model.modes.shape(k);
@@ -444,13 +454,8 @@ fn steady_correction(
 
 /// Modal coordinates p = Φᵀ M u of a free-DOF vector.
 pub fn modal_coordinates(model: &AeroelasticModel, u: &[f64]) -> Vec<f64> {
-    subspace_coordinates(model, u, model.mode_count())
-}
-
-/// The first `count` modal coordinates of u.
-fn subspace_coordinates(model: &AeroelasticModel, u: &[f64], count: usize) -> Vec<f64> {
     let m = &model.structure.mass;
-    (0..count)
+    (0..model.mode_count())
         .map(|k| {
             model
                 .modes

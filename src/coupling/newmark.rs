@@ -643,7 +643,7 @@ impl ModalNewmark {
                 };
                 let a = self.next.a[i];
                 self.residual[i] = a + s - q;
-                scale += a * a + (self.k[i] * self.next.u[i]).powi(2) + q * q;
+                scale += a * a + s * s + q * q;
             }
             self.start_force = structural;
             if !self.solve(contact, split) {
@@ -653,6 +653,9 @@ impl ModalNewmark {
             for i in 0..n {
                 self.next.a[i] -= self.residual[i];
                 update += self.residual[i] * self.residual[i];
+                // the updated acceleration too: a step from rest (a = Ω²x = Q = 0) that
+                // a new actuator command starts has no other scale
+                scale += self.next.a[i] * self.next.a[i];
             }
             let rel = (update / scale.max(f64::MIN_POSITIVE)).sqrt();
             if !rel.is_finite() || !self.next.a.iter().all(|a| a.is_finite()) {
@@ -963,6 +966,14 @@ impl NodalLoads {
     }
 }
 
+/// The spindle's pitch DOF and hinge damping c_θ \[N·m·s/rad\], if any.
+fn hinge_damping(model: &AeroelasticModel) -> Option<(usize, f64)> {
+    match (model.structure.pitch_dof, model.structure.spindle) {
+        (Some(p), Some(s)) if s.hinge_damping > 0.0 => Some((p, s.hinge_damping)),
+        _ => None,
+    }
+}
+
 /// Structural damping force C v \[N\] into `out` (overwritten): the modal damping
 /// M Φ diag(2ζω) Φᵀ M v, and the hinge damping c_θ θ̇ of a spindle on its pitch DOF.
 fn damping_force(model: &AeroelasticModel, zeta: f64, mass: &[f64], v: &[f64], out: &mut [f64]) {
@@ -996,8 +1007,11 @@ struct FullActuator {
     dead_zone: DeadZone,
 }
 
-/// The step matrices M + βΔt² K of one step length, factorised: with the actuator spring
-/// (contact; the clamped fin's only one) and without it (in the gap of a free-play spindle).
+/// The step matrices M + γΔt c_θ e_θ e_θᵀ + βΔt² K of one step length, factorised: with the
+/// actuator spring (contact; the clamped fin's only one) and without it (in the gap of a
+/// free-play spindle). The hinge damping c_θ is implicit: the pitch DOF's own mass (the root
+/// line's and I_s) is small, and γΔt c_θ can exceed it by orders of magnitude, where an
+/// explicit damping force would make the fixed point diverge.
 #[derive(Clone, Debug)]
 struct StepFactors {
     dt: f64,
@@ -1009,8 +1023,12 @@ impl StepFactors {
     fn new(model: &AeroelasticModel, dt: f64, freeplay: bool) -> Result<Self, StepError> {
         let s = &model.structure;
         let b = BETA_N * dt * dt;
+        let mut diagonal = s.mass.clone();
+        if let Some((p, c)) = hinge_damping(model) {
+            diagonal[p] += GAMMA_N * dt * c;
+        }
         let factor = |k: &SymmetricMatrix| {
-            SpdFactor::new(&SymmetricMatrix::combine(b, k, 0.0, k).plus_diagonal(&s.mass))
+            SpdFactor::new(&SymmetricMatrix::combine(b, k, 0.0, k).plus_diagonal(&diagonal))
                 .map_err(|_| StepError::NonFinite)
         };
         Ok(Self {
@@ -1236,9 +1254,24 @@ impl FullNewmark {
                     &mut self.forces,
                 );
             }
+            // the accelerations the loads alone would give, ‖M⁻¹ F‖_M: the scale of the
+            // update where the fin is near rest (at an equilibrium a ≈ 0, and an update
+            // relative to a alone would measure rounding against rounding)
+            let load_scale: f64 = self
+                .forces
+                .iter()
+                .zip(&self.mass)
+                .filter(|(_, &m)| m > 0.0)
+                .map(|(f, m)| f * f / m)
+                .sum();
             damping_force(model, zeta, &self.mass, &next.v, &mut self.damping);
-            // The fixed point (M + βΔt²K_s) a⁺ = F − C v⁺ − K_s ũ + f_s, solved in place in
-            // `forces`: K_s with the actuator spring in contact and its constant part
+            if let Some((p, c)) = hinge_damping(model) {
+                // c_θ θ̇⁺ = c_θ (θ̇̃ + γΔt θ̈⁺): the second part is in the step matrix
+                self.damping[p] -= c * g * dt * next.a[p];
+            }
+            // The fixed point (M + γΔt C_θ + βΔt²K_s) a⁺ = F − C v⁺ + γΔt C_θ a⁺ − K_s ũ + f_s,
+            // solved in place in `forces`: C_θ = c_θ e_θ e_θᵀ (the hinge damping, implicit),
+            // K_s with the actuator spring in contact and its constant part
             // f_s = k_θ (δ ± g) e_θ, K_s = K in the gap (exact for the dead zone).
             for (i, f) in self.forces.iter_mut().enumerate() {
                 *f -= self.damping[i] + self.k_pred[i];
@@ -1268,7 +1301,7 @@ impl FullNewmark {
                 _ => &mut factors.contact,
             };
             factor.solve_in_place(&mut self.forces);
-            let (mut update, mut scale) = (0.0, 0.0);
+            let (mut update, mut scale) = (0.0, load_scale);
             for ((a_new, a), m) in self.forces.iter().zip(&mut next.a).zip(&self.mass) {
                 update += (a_new - *a).powi(2) * m;
                 scale += a_new * a_new * m;

@@ -11,13 +11,16 @@
 //! [`NormalModes::basis_error`]). Every eigenvector is checked by its residual
 //! ‖K φ − ω² M φ‖ / ‖K φ‖ (with K + σ M and ω² + σ where shifted).
 //!
-//! **Which modes.** Clamped: the lowest n of (K, M). Spindle without free-play (g = 0, the
-//! linear spring): the lowest n of (K_contact, M), K_contact = K + k_θ e_θ e_θᵀ. Spindle with
-//! free-play: the actuator is a dead zone, so the basis must carry both the contact state
-//! and the in-gap state (k_θ inactive, where the fin pitches freely). It is the lowest n − 1
-//! contact modes plus the in-gap zero-energy shape, the rigid pitch r of the whole fin about
-//! the hinge axis (which is also the static shape of a unit hinge rotation,
-//! K_contact⁻¹ k_θ e_θ = r), made M-orthonormal to them (Gram–Schmidt, twice) and combined by
+//! **Which modes.** Clamped: the lowest n of (K, M). Spindle: the basis must carry the
+//! fin's response to the actuator command δ and, with free-play, both the contact state and
+//! the in-gap state (k_θ inactive, where the fin pitches freely). The command loads only
+//! the pitch DOF (k_θ δ e_θ), a point load that the lowest eigenvectors of
+//! (K_contact, M), K_contact = K + k_θ e_θ e_θᵀ, represent poorly: with the ATM wing's six
+//! eigenvectors (k_θ = 1000 N·m/rad) a still-air command rotates the fin by 0.56 δ instead of
+//! δ. Its exact static response is the rigid pitch r of the whole fin about the hinge axis,
+//! K_contact⁻¹ k_θ e_θ = r, which is also the in-gap zero-energy shape. So the spindle's
+//! basis, with or without free-play, is the lowest n − 1 contact modes plus r, made
+//! M-orthonormal to them (Gram–Schmidt, twice) and combined by
 //! Rayleigh–Ritz in the contact state (Bathe, *Finite Element Procedures*, 2nd ed., §10.3.2
 //! and §11.6): the n vectors Ψ are M-orthonormal with Ψᵀ K_contact Ψ = diag(ω²), and in the
 //! in-gap state Ψᵀ K Ψ = diag(ω²) − k_θ p pᵀ, p_k = Ψ_k,θ the θ components
@@ -47,9 +50,9 @@ use std::fmt;
 /// Largest accepted relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of a returned eigenvector.
 pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-6;
 
-/// Smallest M-norm of the in-gap shape left after removing its projection on the contact
+/// Smallest M-norm of the rigid pitch left after removing its projection on the contact
 /// modes, relative to its own: below it the contact modes already hold the shape to within
-/// rounding and it adds no independent vector to the basis.
+/// rounding, it adds no independent vector, and the basis is the n contact eigenvectors.
 pub const IN_GAP_SHAPE_INDEPENDENCE: f64 = 1e-10;
 
 /// Multiple of ε |K| |φ| (the residual that rounding alone leaves) up to which a spindle
@@ -59,11 +62,13 @@ pub const ROUNDING_FLOOR_FACTOR: f64 = 64.0;
 /// What the vectors of a modal basis are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModalBasis {
-    /// Eigenvectors: of (K, M) for the clamped fin, of (K_contact, M) for the spindle
-    /// without free-play. Each passed the residual check.
+    /// Eigenvectors: of (K, M) for the clamped fin; of (K_contact, M) for a spindle whose
+    /// contact modes already hold the rigid pitch (an actuator so soft that the rigid pitch
+    /// is within [`IN_GAP_SHAPE_INDEPENDENCE`] of them). Each passed the residual check.
     Eigenvectors,
-    /// Spindle with free-play: the lowest n − 1 contact eigenvectors (residual-checked) and
-    /// the in-gap rigid pitch, combined by Rayleigh–Ritz in the contact state.
+    /// Spindle: the lowest n − 1 contact eigenvectors (residual-checked) and the rigid pitch
+    /// (the command's static shape and the in-gap zero-energy shape), combined by
+    /// Rayleigh–Ritz in the contact state.
     ContactModesAndInGapShape,
 }
 
@@ -111,12 +116,6 @@ pub enum ModesError {
         residual: f64,
         tolerance: f64,
     },
-    /// The in-gap shape is (to rounding) a combination of the contact modes: the relative
-    /// M-norm of what is left of it after the projection.
-    DependentInGapShape {
-        remainder: f64,
-        tolerance: f64,
-    },
 }
 
 impl fmt::Display for ModesError {
@@ -132,13 +131,6 @@ impl fmt::Display for ModesError {
                 f,
                 "normal modes: mode {} has relative residual {residual:.3e} > {tolerance:.1e}",
                 mode + 1
-            ),
-            ModesError::DependentInGapShape {
-                remainder,
-                tolerance,
-            } => write!(
-                f,
-                "normal modes: the rigid pitch is within {remainder:.1e} < {tolerance:.0e} of the contact modes (mount.hinge_stiffness too small for the plate): it adds no vector to the free-play basis"
             ),
         }
     }
@@ -174,12 +166,21 @@ impl NormalModes {
         let n = model.dof_count();
         let contact = StateStiffness::new(model, HingeState::Contact, 0.0);
         let (eigen, basis, hinge_stiffness) = match (model.spindle, &contact.pitch) {
-            (Some(s), Some((_, r, _))) if s.freeplay > 0.0 => (
-                contact_modes_and_in_gap_shape(&contact, r, count)?,
-                ModalBasis::ContactModesAndInGapShape,
-                s.hinge_stiffness,
-            ),
-            (Some(s), _) => (
+            (Some(s), Some((_, r, _))) => {
+                match contact_modes_and_rigid_pitch(&contact, r, count)? {
+                    Some(eigen) => (
+                        eigen,
+                        ModalBasis::ContactModesAndInGapShape,
+                        s.hinge_stiffness,
+                    ),
+                    None => (
+                        lowest_modes(&contact, count)?,
+                        ModalBasis::Eigenvectors,
+                        s.hinge_stiffness,
+                    ),
+                }
+            }
+            (Some(s), None) => (
                 lowest_modes(&contact, count)?,
                 ModalBasis::Eigenvectors,
                 s.hinge_stiffness,
@@ -443,13 +444,14 @@ fn lowest_modes(a: &StateStiffness, count: usize) -> Result<Eigen, ModesError> {
     })
 }
 
-/// The free-play basis of module docs: the lowest `count − 1` modes of (K_contact, M), the
-/// rigid pitch M-orthonormalised against them, Rayleigh–Ritz in (K_contact, M).
-fn contact_modes_and_in_gap_shape(
+/// The spindle basis of module docs: the lowest `count − 1` modes of (K_contact, M), the
+/// rigid pitch M-orthonormalised against them, Rayleigh–Ritz in (K_contact, M); `None`
+/// where the contact modes already hold the rigid pitch (it adds no independent vector).
+fn contact_modes_and_rigid_pitch(
     kc: &StateStiffness,
     rigid_pitch: &[f64],
     count: usize,
-) -> Result<Eigen, ModesError> {
+) -> Result<Option<Eigen>, ModesError> {
     let mass = kc.mass;
     let n = mass.len();
     let mut r = rigid_pitch.to_vec();
@@ -478,24 +480,22 @@ fn contact_modes_and_in_gap_shape(
         }
     }
     let remainder = m_norm(&r) / r_norm;
-    let dependent = ModesError::DependentInGapShape {
-        remainder,
-        tolerance: IN_GAP_SHAPE_INDEPENDENCE,
-    };
     if remainder.is_nan() || remainder < IN_GAP_SHAPE_INDEPENDENCE {
-        return Err(dependent);
+        return Ok(None);
     }
     let scale = 1.0 / (remainder * r_norm);
     basis.extend(r.iter().map(|v| v * scale));
     let mut shapes = vec![0.0; n * count];
     let mut omega = vec![0.0; count];
-    rayleigh_ritz(kc, &basis, &mut shapes, &mut omega).ok_or(dependent)?;
+    if rayleigh_ritz(kc, &basis, &mut shapes, &mut omega).is_none() {
+        return Ok(None);
+    }
     let residuals = residuals_of(kc, &omega, &shapes);
-    Ok(Eigen {
+    Ok(Some(Eigen {
         omega,
         shapes,
         residuals,
-    })
+    }))
 }
 
 /// Relative residuals ‖A φ − (ω² + σ) M φ‖ / ‖A φ‖ of each mode, A = K + σ M.
@@ -639,7 +639,8 @@ mod tests {
     /// k_θ → ∞: the spindle's contact modes tend to the clamped fin's (reference: the
     /// clamped ATM wing, 26.36, 147.38, 191.87, 413.77, 582.78, 770.62 Hz) as 1/k_θ:
     /// within 0.5 % at k_θ = 10⁵ N·m/rad (a pitch frequency of 1.8 kHz), ~100 times closer
-    /// at 10⁷; the basis is the eigenvectors, residual-checked.
+    /// at 10⁷, for the n − 1 contact eigenvectors of the basis (residual-checked; the n-th
+    /// vector carries the rigid pitch and is no eigenvector).
     #[test]
     fn stiff_actuator_gives_the_clamped_frequencies() {
         let (_, clamped) = modes_of(FinDefinition::default());
@@ -647,13 +648,12 @@ mod tests {
         let mut worst = Vec::new();
         for k_theta in [1e5, 1e7] {
             let (model, modes) = modes_of(atm_spindle(k_theta, 0.0));
-            assert_eq!(modes.basis, ModalBasis::Eigenvectors);
-            assert!(modes
-                .residuals
+            assert_eq!(modes.basis, ModalBasis::ContactModesAndInGapShape);
+            assert!(modes.residuals[..5]
                 .iter()
                 .all(|&r| r <= MODE_RESIDUAL_TOLERANCE));
             let f = modes.frequencies_hz();
-            let err = (0..6)
+            let err = (0..5)
                 .map(|k| relative(f[k], f0[k]).abs())
                 .fold(0.0, f64::max);
             eprintln!(
@@ -708,7 +708,7 @@ mod tests {
     /// M-orthonormal vectors; Ψᵀ K_contact Ψ = diag(ω²) and Ψᵀ K Ψ = diag(ω²) − k_θ p pᵀ
     /// from the sparse K; against the full-order model (reference) the first n − 1 contact
     /// frequencies are exact and the first n − 1 in-gap ones (the rigid pitch at 0 included)
-    /// within 0.5 %. The eigenvector basis (g = 0) misses the in-gap zero.
+    /// within 0.5 %.
     #[test]
     fn freeplay_basis_represents_both_states() {
         let k_theta = 800.0;
@@ -755,13 +755,6 @@ mod tests {
             eprintln!("  in-gap mode {}: {:+.3} %", k + 1, 100.0 * err);
             assert!((0.0..5e-3).contains(&err), "in-gap mode {}: {err}", k + 1);
         }
-        let (model0, linear) = modes_of(atm_spindle(k_theta, 0.0));
-        let e0 = linear.basis_error(&model0).unwrap();
-        eprintln!(
-            "eigenvector basis: in-gap {:.3?} Hz vs full {:.3?}",
-            e0.in_gap_basis_hz, e0.in_gap_full_hz
-        );
-        assert!(e0.in_gap_basis_hz[0] > 0.5 * f_ref);
     }
 
     /// One vector with free-play: the basis is the rigid pitch alone, whose Ritz frequency
@@ -790,20 +783,60 @@ mod tests {
 
     /// An actuator so soft (k_θ = 10⁻⁷ N·m/rad, f_pitch = 1.8·10⁻³ Hz) that the contact
     /// modes hold the rigid pitch to within 2.7·10⁻¹¹ (the remainder scales with k_θ): the
-    /// free-play basis reports it as a typed error instead of a rank-deficient basis.
+    /// basis is then the contact eigenvectors themselves (no rank-deficient Ritz basis), and
+    /// it still represents the in-gap zero frequency.
     #[test]
-    fn in_gap_shape_within_the_contact_modes_is_an_error() {
+    fn rigid_pitch_within_the_contact_modes_keeps_the_eigenvectors() {
         let mut def = atm_spindle(1e-7, 0.001);
         def.mesh.chordwise = 10;
         def.mesh.spanwise = 22;
         let model = StructuralModel::new(&Fin::new(def).unwrap());
-        let err = NormalModes::new(&model, 6).unwrap_err();
-        eprintln!("{err}");
-        assert!(
-            matches!(err, ModesError::DependentInGapShape { remainder, .. } if remainder < IN_GAP_SHAPE_INDEPENDENCE),
-            "{err}"
-        );
-        assert!(err.to_string().contains("mount.hinge_stiffness"));
+        let modes = NormalModes::new(&model, 6).unwrap();
+        assert_eq!(modes.basis, ModalBasis::Eigenvectors);
+        let gap = modes.in_gap_frequencies_hz();
+        eprintln!("in-gap {gap:?}");
+        assert!(gap[0] < 1e-4, "{gap:?}");
+    }
+
+    /// The actuator command in still air loads only the pitch DOF, k_θ δ e_θ, and its exact
+    /// static response is the rigid pitch θ = δ (K_contact r = k_θ e_θ). In the spindle basis
+    /// the modal static solution x = Ω⁻² k_θ δ p reproduces it, θ = pᵀ x = δ, to rounding,
+    /// with and without free-play. The six lowest eigenvectors alone give 0.56 δ on the
+    /// 20 × 44 mesh at k_θ = 1000 N·m/rad (checked here on the 10 × 22 mesh: below 0.9 δ).
+    #[test]
+    fn still_air_command_rotates_the_fin_rigidly() {
+        for freeplay in [0.0, 0.002] {
+            for k in [50.0, 1000.0, 1e5] {
+                let mut def = atm_spindle(k, freeplay);
+                def.mesh.chordwise = 10;
+                def.mesh.spanwise = 22;
+                let model = StructuralModel::new(&Fin::new(def).unwrap());
+                let modes = NormalModes::new(&model, 6).unwrap();
+                assert_eq!(modes.basis, ModalBasis::ContactModesAndInGapShape);
+                let theta: f64 = modes
+                    .pitch
+                    .iter()
+                    .zip(&modes.omega)
+                    .map(|(p, w)| p * k * p / (w * w))
+                    .sum();
+                let eigen = lowest_modes(&StateStiffness::new(&model, HingeState::Contact, 0.0), 6)
+                    .unwrap();
+                let p = model.pitch_dof.unwrap();
+                let eigen_theta: f64 = eigen
+                    .shapes
+                    .chunks_exact(modes.dof)
+                    .zip(&eigen.omega)
+                    .map(|(phi, w)| phi[p] * k * phi[p] / (w * w))
+                    .sum();
+                eprintln!(
+                    "g {freeplay}, k {k}: θ/δ = {theta:.15} (eigenvectors alone {eigen_theta:.4})"
+                );
+                assert!((theta - 1.0).abs() < 1e-9, "{theta}");
+                if k == 1000.0 {
+                    assert!(eigen_theta < 0.9, "{eigen_theta}");
+                }
+            }
+        }
     }
 
     /// Uniform square cantilever plate (one edge clamped, three free), side a, thickness h.
