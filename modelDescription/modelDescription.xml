@@ -124,7 +124,7 @@
       <Real unit="1"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="q_flutter" valueReference="112" description="Flutter dynamic pressure at the current Mach number and incidence" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_flutter" valueReference="112" description="Flutter dynamic pressure at the current Mach number and incidence (0: no flutter in the search range; gamma/2 Mach^2 x 0.3734 Pa, the lowest q resolved, when a mode is unstable there already: flutter at or below that q)" causality="output" variability="continuous" initial="calculated">
       <Real unit="Pa"/>
     </ScalarVariable>
     <!-- index 17 -->

@@ -15,7 +15,10 @@
 //!
 //! Method and references: M.-C. Meijer, *Aeroelastic prediction methods in supersonic flows
 //! for missile design* (MSc dissertation, University of the Witwatersrand), "the
-//! dissertation" in the docs.
+//! dissertation" in the docs. "physics.md" (cited with its section numbers throughout) is
+//! the project's physics specification, kept outside this repository; every formula it
+//! specifies is stated, with its source, in the module that implements it. The fin
+//! definition format is documented in `docs/fin-format.md`.
 
 pub mod aerodynamics;
 pub mod coupling;

@@ -105,11 +105,14 @@ fn aeroelastic_modes_60_to_130_kpa() {
         );
     }
     eprintln!(
-        "q_F = {:.2} kPa, f_F = {:.2} Hz, unstable mode {} coalescing with mode {}",
+        "q_F = {:.2} kPa, f_F = {:.2} Hz, unstable mode {} coalescing with mode {}; largest residual of every eigenpair of the search ({} sweep points and the refinement) {:.2e} (each <= 30 n eps = {:.2e})",
         q_f / 1e3,
         r.frequency_hz.unwrap(),
         r.coupling_modes.unwrap().0 + 1,
-        r.coupling_modes.unwrap().1 + 1
+        r.coupling_modes.unwrap().1 + 1,
+        r.sweep.len(),
+        r.max_eigen_residual,
+        30.0 * 12.0 * f64::EPSILON
     );
     // In still air the tracked modes are the structural ones, undamped.
     let w = model.omega();
@@ -270,27 +273,51 @@ fn nonlinear_time_marching_brackets_the_flutter_point() {
 // Flutter boundary against incidence, retained modes and mesh
 // ---------------------------------------------------------------------------------------
 
-/// Flutter boundary at M 2.51 for α = 0.01°, 0.5°, 1°, 2°, 3°, 5° (20 × 44, 6 modes).
+/// q_F [Pa] of [`flutter_boundary_against_incidence`] from the solver before issue 11
+/// (nalgebra's real Schur form without balancing, exceptional shifts or residual check), at
+/// commit 59fda14.
+const Q_F_BEFORE_ISSUE_11: [f64; 6] = [
+    121_423.997_323_145_07,
+    121_430.802_682_005_51,
+    121_451.231_642_240_08,
+    121_533.020_438_197_62,
+    121_669.593_857_770_83,
+    122_108.811_413_346_53,
+];
+
+/// Flutter boundary at M 2.51 for α = 0.01°, 0.5°, 1°, 2°, 3°, 5° (20 × 44, 6 modes), with
+/// the largest residual of every eigenpair each search computed (balanced, relative; each
+/// passed 30 n ε = 8.0e−14) and q_F against the previous eigen-solver's (to 1e−9 relative:
+/// the root tracking does not depend on which solver found the roots).
 #[test]
 fn flutter_boundary_against_incidence() {
     let model = atm();
     eprintln!("\nFlutter boundary, M {MACH}, 20 × 44, 6 modes");
     eprintln!(
-        "{:>7} | {:>9} {:>8} {:>8} {:>9} {:>9}",
-        "α [°]", "q_F [kPa]", "f [Hz]", "modes", "ZW [kPa]", "P∞ [Pa]"
+        "{:>7} | {:>9} {:>8} {:>8} {:>9} {:>9} | {:>10} {:>10}",
+        "α [°]", "q_F [kPa]", "f [Hz]", "modes", "ZW [kPa]", "P∞ [Pa]", "max resid", "vs before"
     );
     let mut results = Vec::new();
-    for alpha in [0.01, 0.5, 1.0, 2.0, 3.0, 5.0] {
+    for (i, alpha) in [0.01, 0.5, 1.0, 2.0, 3.0, 5.0].into_iter().enumerate() {
         let r = flutter(&model, alpha, FlutterParams::default());
         let q = r.q_flutter.expect("flutter below 200 kPa");
         let (k, j) = r.coupling_modes.unwrap();
+        let change = (q - Q_F_BEFORE_ISSUE_11[i]) / Q_F_BEFORE_ISSUE_11[i];
         eprintln!(
-            "{alpha:7.2} | {:9.3} {:8.2} {:>8} {:9.3} {:9.1}",
+            "{alpha:7.2} | {:9.3} {:8.2} {:>8} {:9.3} {:9.1} | {:10.2e} {:+10.1e}",
             q / 1e3,
             r.frequency_hz.unwrap(),
             format!("{}+{}", k + 1, j + 1),
             r.q_zw_zero.map_or(f64::NAN, |q| q / 1e3),
-            2.0 * q / (1.4 * MACH * MACH)
+            2.0 * q / (1.4 * MACH * MACH),
+            r.max_eigen_residual,
+            change
+        );
+        assert!(change.abs() <= 1e-9, "α {alpha}: q_F moved by {change:e}");
+        assert!(r.max_eigen_residual <= 30.0 * 12.0 * f64::EPSILON);
+        assert_eq!(
+            r.location,
+            Some(aerofin::coupling::stability::FlutterLocation::Crossing)
         );
         // The mechanism is the same at every incidence: mode 2 goes unstable with mode 1,
         // and the ZW margin of that pair vanishes there (within 0.5 %, the issue's test).

@@ -83,4 +83,30 @@ try:
     print(f"FMU state get/set and serialise/deserialise ({len(blob)} bytes): identical continuation")
 finally:
     shutil.rmtree(unzipdir, ignore_errors=True)
+
+# Issue 11: the magnesium plate of examples/fins/magnesium_plate.json (its first
+# fmi2GetReal used to end in fmi2Discard: the eigenvalues of the still-air state matrix did
+# not converge), at M 3, alpha 0.01 deg, T 105.8 K, on its 16 x 40 mesh and on 16 x 43; the
+# flutter point must agree within the mesh convergence of that fin.
+import json
+import os
+
+with open(os.path.join(os.path.dirname(__file__), "..", "examples", "fins", "magnesium_plate.json")) as f:
+    plate = json.load(f)
+flutter = {}
+for spanwise in (40, 43):
+    start = {f"{group}.{key}": value for group, keys in plate.items() if isinstance(keys, dict)
+             for key, value in keys.items()}
+    start["planform.sweep_le"] = np.radians(plate["planform"]["sweep_le"])
+    start.update({"modes": plate["modes"], "mesh.spanwise": spanwise, "Mach": 3.0, "q": 50e3,
+                  "alpha": np.radians(0.01), "solver.static_temperature": 105.8})
+    r = fmpy.simulate_fmu(fmu, stop_time=0.002, output_interval=1e-3, start_values=start,
+                          output=["q_flutter", "flutter_frequency", "flutter_margin", "tip_deflection"])
+    q, f = float(r["q_flutter"][-1]), float(r["flutter_frequency"][-1])
+    flutter[spanwise] = (q, f)
+    print(f"magnesium plate 16 x {spanwise}: q_flutter = {q:.1f} Pa, flutter frequency = {f:.2f} Hz, "
+          f"flutter_margin at 50 kPa = {float(r['flutter_margin'][-1]):.4f}")
+    assert 83.0e3 < q < 84.5e3 and 170.0 < f < 175.0, (spanwise, q, f)
+(q40, f40), (q43, f43) = flutter[40], flutter[43]
+assert abs(q40 - q43) < 1e-3 * q43 and abs(f40 - f43) < 1e-3 * f43, flutter
 print("fmpy check passed")

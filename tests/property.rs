@@ -289,6 +289,7 @@ fn simulation_rule(e: &SimulationError) -> String {
             StepError::NonFinite => "step: non-finite response".into(),
         },
         SimulationError::Stability(_) => "flutter: analysis failed".into(),
+        SimulationError::NonFiniteOutputs { .. } => "flow change: non-finite outputs".into(),
     }
 }
 

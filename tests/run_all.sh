@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project (the README's test command): the Rust workspace (unit
-# tests, validation against physics.md, C-ABI dlopen tests, CLI tests, model-description
+# tests, validation against physics.md (the project's physics specification, kept outside
+# the repository), C-ABI dlopen tests, CLI tests, the bounded random-fin campaign, model-description
 # drift), then the packaged FMU through FMPy and libcosim in a venv (validate, FMU states,
 # FMU vs CLI to the last digit, a co-simulation master loop, the quick start), then the
 # C ABI under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.

@@ -8,11 +8,15 @@ use aerofin::geometry::Fin;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
+/// Where the fin definition format is documented (in the repository).
+pub const FIN_FORMAT_DOC: &str = "docs/fin-format.md";
+
 /// `--fin` and `--json`, taken by every subcommand.
 #[derive(Args, Debug, Clone)]
 pub struct Common {
-    /// Fin definition file (JSON, keys of shared/spec/fmu.md; missing keys take the
-    /// defaults, unknown keys are an error). Default: the embedded ATM wing.
+    /// Fin definition file (JSON; every key, unit, default and limit in docs/fin-format.md
+    /// of the repository; missing keys take the defaults, unknown keys are an error).
+    /// Default: the embedded ATM wing.
     #[arg(long, value_name = "FILE")]
     pub fin: Option<PathBuf>,
     /// Machine-readable JSON on stdout instead of the text summary.
@@ -28,7 +32,12 @@ impl Common {
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .map_err(|e| format!("--fin {}: cannot read the file: {e}", path.display()))?;
-                Fin::from_json(&text).map_err(|e| format!("--fin {}: {e}", path.display()))
+                Fin::from_json(&text).map_err(|e| {
+                    format!(
+                        "--fin {}: {e} (the fin definition format: {FIN_FORMAT_DOC})",
+                        path.display()
+                    )
+                })
             }
         }
     }
@@ -51,7 +60,8 @@ pub struct Condition {
     pub temperature: Option<f64>,
 }
 
-/// Piston-theory coefficient set (physics.md §4.3).
+/// Piston-theory coefficient set (physics.md §4.3, the project's physics specification,
+/// kept outside the repository).
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Coefficients {
     /// Van Dyke / Donovan: exact isentropic turn through third order.
@@ -83,6 +93,7 @@ impl ModelSettings {
     /// The aerodynamic settings.
     pub fn aero(&self) -> AeroSettings {
         AeroSettings {
+            // Cannot fail: clap admits only 1..=3 (value_parser range).
             piston_order: PistonOrder::from_number(i64::from(self.piston_order))
                 .unwrap_or_default(),
             coefficients: match self.coefficients {

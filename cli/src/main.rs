@@ -1,4 +1,6 @@
-//! `aerofin`: the command-line tool of AeroelasticFin (`shared/spec/fmu.md`).
+//! `aerofin`: the command-line tool of AeroelasticFin (its interface follows the project's
+//! interface specification, kept outside the repository; the fin file format is documented
+//! in `docs/fin-format.md`).
 //!
 //! Subcommands: `modes`, `steady`, `simulate`, `flutter`, `envelope`. Each takes `--fin
 //! FILE.json` (default: the embedded ATM wing) and `--json`. `steady` and `simulate` go
@@ -29,7 +31,8 @@ Angles are in degrees on the command line (the FMU uses rad). A fin definition f
    \"section\": {\"thickness\": 0.002, \"le_bevel\": 0.015, \"te_bevel\": 0.015},
    \"material\": {\"youngs_modulus\": 73.1e9, \"poisson_ratio\": 0.33, \"density\": 2780.0},
    \"mesh\": {\"chordwise\": 20, \"spanwise\": 44}, \"modes\": 6, \"hinge\": {\"x_root\": 0.05}}
-Missing keys take these defaults; unknown keys are an error.";
+Missing keys take these defaults; unknown keys are an error. Every key with its unit, default
+and limit: docs/fin-format.md in the repository (examples: examples/fins/*.json).";
 
 #[derive(Parser)]
 #[command(

@@ -1,5 +1,5 @@
 //! Integration tests of the `aerofin` binary: every subcommand runs, its JSON has the keys
-//! of shared/spec/fmu.md, CSV files have their columns, PNG plots decode and are not blank,
+//! of the project's interface specification (kept outside the repository), CSV files have their columns, PNG plots decode and are not blank,
 //! errors name the problem. A 10 × 22 mesh and short durations keep them fast.
 
 use serde_json::Value;
@@ -115,7 +115,47 @@ fn help_has_examples() {
         let h = ok(&[sub, "--help"]);
         assert!(h.contains("Example"), "{sub} --help has no examples:\n{h}");
         assert!(h.contains("--fin") && h.contains("--json"), "{sub}: {h}");
+        // The fin format is documented in the repository, not in a file users lack.
+        assert!(h.contains("docs/fin-format.md"), "{sub}: {h}");
+        assert!(!h.contains("shared/") && !h.contains("spec/"), "{sub}: {h}");
     }
+    assert!(top.contains("docs/fin-format.md"), "{top}");
+}
+
+/// Issue 11's magnesium plate (examples/fins/magnesium_plate.json, 16 × 40) at M 3,
+/// α 0.01°, T 105.8 K: the eigenvalues of its still-air state matrix used to stop the
+/// search ("did not converge in 1200 QR iterations"); now q_F ≈ 83.8 kPa, mode 2 with mode 1,
+/// a crossing inside the range. Above it (--q-min 100 kPa) the answer is flutter at or
+/// below q_min, in the JSON and in the text.
+#[test]
+fn flutter_of_the_magnesium_plate_and_at_or_below_the_range() {
+    let fin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fins/magnesium_plate.json");
+    let fin = fin.to_str().unwrap();
+    let args = [
+        "flutter",
+        "--fin",
+        fin,
+        "--mach",
+        "3.0",
+        "--alpha",
+        "0.01",
+        "--temperature",
+        "105.8",
+    ];
+    let v = json(&[&args[..], &["--json"]].concat());
+    has_keys(&v, &["q_flutter", "flutter_location", "q_lowest"]);
+    let q = v["q_flutter"].as_f64().unwrap();
+    assert!((83.0e3..84.5e3).contains(&q), "q_flutter = {q}");
+    assert_eq!(v["flutter_location"], "crossing");
+    let f = v["flutter_frequency_hz"].as_f64().unwrap();
+    assert!((170.0..175.0).contains(&f), "{f}");
+    let above = [&args[..], &["--q-min", "100000"]].concat();
+    let v = json(&[&above[..], &["--json"]].concat());
+    assert_eq!(v["flutter_location"], "at_or_below_lowest_q");
+    assert_eq!(v["q_flutter"].as_f64(), Some(100e3));
+    assert_eq!(v["q_lowest"].as_f64(), Some(100e3));
+    let text = ok(&above);
+    assert!(text.contains("flutter at or below q = 100000"), "{text}");
 }
 
 #[test]
@@ -195,12 +235,15 @@ fn steady_json_keys_and_rigid() {
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    // The envelope's text columns read as NaN; every other field must be a number.
+    let text_column = |k: usize| matches!(header[k].as_str(), "flutter_location" | "error");
     let rows = lines
         .map(|l| {
             l.split(',')
-                .map(|f| {
-                    if f.is_empty() {
+                .enumerate()
+                .map(|(k, f)| {
+                    if f.is_empty() || text_column(k) {
                         f64::NAN
                     } else {
                         f.parse().unwrap()
@@ -494,6 +537,11 @@ fn envelope_json_csv_plot_quiet_when_piped() {
     let (header, rows) = read_csv(&csv);
     assert_eq!(&header[..3], ["mach", "alpha_deg", "q_flutter"]);
     assert_eq!(rows.len(), 6);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.lines().skip(1).all(|l| l.contains(",crossing,")),
+        "{text}"
+    );
     // The same point through `aerofin flutter` (same range and steps): same number.
     let single = json(&[
         "flutter",
@@ -520,6 +568,7 @@ fn bad_fin_files_name_the_problem() {
     std::fs::write(&unknown, r#"{"planform": {"spann": 0.2}}"#).unwrap();
     let e = fails(&["modes", "--fin", unknown.to_str().unwrap()]);
     assert!(e.contains("unknown.json") && e.contains("spann"), "{e}");
+    assert!(e.contains("docs/fin-format.md"), "{e}");
 
     let range = s.path("range.json");
     std::fs::write(&range, r#"{"material": {"poisson_ratio": 0.7}}"#).unwrap();

@@ -364,6 +364,7 @@ impl AeroModel {
         };
         if [fz, fx, my].iter().any(|v| !v.re().is_finite()) {
             // a non-finite velocity (the geometry is checked by the march): name its node
+            // (node 0 if only the integration overflowed; the error is returned either way)
             let n = ws.dp.iter().position(|v| !v.re().is_finite()).unwrap_or(0);
             return Err(OutOfEnvelope {
                 strip: n / nc1,

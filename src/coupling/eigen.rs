@@ -27,14 +27,20 @@
 //!    matrix [[0, I], [−Ω², 0]]), the standard double shift can cycle without deflating
 //!    (nalgebra 0.33's `Schur`, which this module replaces, did so on the 12 × 12 state
 //!    matrix of the 16 × 40 magnesium plate of issue 11).
-//! 4. **Back to A:** v = D v_B, scaled to unit 2-norm.
-//! 5. **Residual check** of every pair: ρ = ‖A v − λ v‖₂ / (‖A‖_F ‖v‖₂). A backward-stable
-//!    eigensolver gives ρ of the order of n ε (Golub & Van Loan, *Matrix Computations*,
-//!    4th ed., §7.5.6; LAPACK's test programs accept ρ / (n ε) < 30,
-//!    [`RESIDUAL_THRESHOLD`]); a larger one is an error ([`EigenError::Residual`]) rather
-//!    than a silently wrong eigenvalue. A defective (Jordan) eigenvalue is computed only to
-//!    about ε^(1/k) for a block of size k, but its residual is still small: the pair is the
-//!    exact eigenpair of a matrix within n ε ‖A‖ of A, which is what the check certifies.
+//! 4. **Residual check** of every pair of the balanced matrix, which is exactly similar to A:
+//!    ρ = ‖B u − λ u‖₂ / (‖B‖_F ‖u‖₂). A backward-stable eigensolver gives ρ of the order of
+//!    n ε (Golub & Van Loan, *Matrix Computations*, 4th ed., §7.5.6; LAPACK's test programs
+//!    accept ρ / (n ε) < 30, [`RESIDUAL_THRESHOLD`]); a larger one is an error
+//!    ([`EigenError::Residual`]) rather than a silently wrong eigenvalue. ρ ≤ τ means λ is an
+//!    exact eigenvalue of B + E with ‖E‖_F ≤ τ ‖B‖_F, i.e. of A + D E D⁻¹: a perturbation
+//!    small relative to the balanced entries, which is the accuracy balancing buys. The same
+//!    residual measured on A, ‖A v − λ v‖ / (‖A‖ ‖v‖) with v = D u, can be larger by up to
+//!    the condition number of D (on an overdamped 14 × 14 state matrix with D from 1.5e−5 to
+//!    1: 3e−13 for ρ = 1e−16, issue 11's campaign), so it is not the test. A defective
+//!    (Jordan) eigenvalue is computed only to about ε^(1/k) for a block of size k, but its
+//!    residual is still small: the pair is the exact eigenpair of a nearby matrix, which is
+//!    what the check certifies.
+//! 5. **Back to A:** v = D u, scaled to unit 2-norm.
 //!
 //! The order of the eigenvalues is that of the diagonal blocks of the Schur form, each
 //! complex-conjugate pair adjacent with the positive imaginary part first. Real eigenvalues
@@ -114,7 +120,8 @@ pub struct Eigen {
     pub values: Vec<Complex<f64>>,
     /// Right eigenvectors of unit 2-norm, column k belonging to `values[k]`.
     pub vectors: DMatrix<Complex<f64>>,
-    /// Relative residual ‖A v − λ v‖₂ / (‖A‖_F ‖v‖₂) of each pair.
+    /// Relative residual ‖B u − λ u‖₂ / (‖B‖_F ‖u‖₂) of each pair in the balanced
+    /// coordinates (B = D⁻¹ A D, u = D⁻¹ v; module documentation, step 4).
     pub residuals: Vec<f64>,
     /// The bound every residual passed, [`RESIDUAL_THRESHOLD`] · n · ε.
     pub tolerance: f64,
@@ -139,7 +146,7 @@ pub fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
     let sfmax2 = 1.0 / sfmin2;
     loop {
         let mut converged = true;
-        for i in 0..n {
+        for (i, scale_i) in scale.iter_mut().enumerate() {
             let mut c = a.column(i).norm();
             let mut r = a.row(i).norm();
             let mut ca = a.column(i).amax();
@@ -170,12 +177,12 @@ pub fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
             if c + r >= BALANCE_FACTOR * s {
                 continue;
             }
-            if (f < 1.0 && scale[i] < 1.0 && f * scale[i] <= sfmin1)
-                || (f > 1.0 && scale[i] > 1.0 && scale[i] >= sfmax1 / f)
+            if (f < 1.0 && *scale_i < 1.0 && f * *scale_i <= sfmin1)
+                || (f > 1.0 && *scale_i > 1.0 && *scale_i >= sfmax1 / f)
             {
                 continue;
             }
-            scale[i] *= f;
+            *scale_i *= f;
             converged = false;
             a.row_mut(i).scale_mut(1.0 / f);
             a.column_mut(i).scale_mut(f);
@@ -213,31 +220,24 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, EigenError> {
         .map_err(|_| EigenError::NoConvergence { size: n })?;
     let (s, u) = (evd.S(), evd.U());
     let values: Vec<Complex<f64>> = (0..n).map(|k| s[k]).collect();
-    let mut vectors = DMatrix::from_fn(n, n, |i, k| u[(i, k)] * d[i]);
-    let norm_a = a.norm();
+    let norm_b = b.norm();
     let mut residuals = Vec::with_capacity(n);
     for (k, &lambda) in values.iter().enumerate() {
-        let mut v = vectors.column_mut(k);
-        let len = v.norm();
-        if len > 0.0 {
-            v.unscale_mut(len);
-        }
-        let v = vectors.column(k);
-        let mut sum = 0.0;
+        let (mut r2, mut u2) = (0.0, 0.0);
         for i in 0..n {
-            let mut av = Complex::new(0.0, 0.0);
+            let mut bu = Complex::new(0.0, 0.0);
             for j in 0..n {
-                av += v[j] * a[(i, j)];
+                bu += u[(j, k)] * b[(i, j)];
             }
-            sum += (av - lambda * v[i]).norm_sqr();
+            r2 += (bu - lambda * u[(i, k)]).norm_sqr();
+            u2 += u[(i, k)].norm_sqr();
         }
-        let denominator = norm_a * v.norm();
-        let residual = if sum == 0.0 {
+        let residual = if r2 == 0.0 {
             0.0
         } else {
-            sum.sqrt() / denominator
+            r2.sqrt() / (norm_b * u2.sqrt())
         };
-        if !(residual <= tolerance) {
+        if residual.is_nan() || residual > tolerance {
             return Err(EigenError::Residual {
                 size: n,
                 index: k,
@@ -247,6 +247,13 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, EigenError> {
             });
         }
         residuals.push(residual);
+    }
+    let mut vectors = DMatrix::from_fn(n, n, |i, k| u[(i, k)] * d[i]);
+    for mut v in vectors.column_iter_mut() {
+        let len = v.norm();
+        if len > 0.0 {
+            v.unscale_mut(len);
+        }
     }
     Ok(Eigen {
         values,
@@ -402,6 +409,52 @@ mod tests {
             }
         }
         eprintln!("random matrices: max residual / (n eps) = {worst:.2}");
+    }
+
+    /// A heavily overdamped state matrix [[0, I], [−K, −C]] (K = Q diag(k) Qᵀ,
+    /// C = Q diag(c) Qᵀ, Q a random rotation; c up to 7e7 1/s, k up to 5e6 1/s²: roots from
+    /// −7e7 to −0.01 1/s, like the fins in near-sonic local flow of issue 11's campaign):
+    /// every residual passes, and each root of λ² + c λ + k = 0 is found to 1e−6 relative,
+    /// the slow ones included.
+    #[test]
+    fn overdamped_state_matrix() {
+        let n = 7;
+        let mut rng = Rng(3);
+        // A random rotation by Gram–Schmidt.
+        let mut q = DMatrix::from_fn(n, n, |_, _| rng.normal());
+        for j in 0..n {
+            for k in 0..j {
+                let d = q.column(j).dot(&q.column(k));
+                let ck = q.column(k).clone_owned();
+                q.column_mut(j).axpy(-d, &ck, 1.0);
+            }
+            let len = q.column(j).norm();
+            q.column_mut(j).unscale_mut(len);
+        }
+        let c: Vec<f64> = (0..n).map(|k| 1e7 * (k + 1) as f64).collect();
+        let kk: Vec<f64> = (0..n).map(|k| 1e5 * ((k + 1) * (k + 1)) as f64).collect();
+        let kmat =
+            &q * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(kk.clone())) * q.transpose();
+        let cmat =
+            &q * DMatrix::from_diagonal(&nalgebra::DVector::from_vec(c.clone())) * q.transpose();
+        let a = DMatrix::from_fn(2 * n, 2 * n, |r, col| match (r < n, col < n) {
+            (true, true) => 0.0,
+            (true, false) => f64::from(u8::from(col - n == r)),
+            (false, true) => -kmat[(r - n, col)],
+            (false, false) => -cmat[(r - n, col - n)],
+        });
+        let e = eigen(&a).unwrap();
+        for (ck, kk) in c.iter().zip(&kk) {
+            let disc = (ck * ck - 4.0 * kk).sqrt();
+            for root in [-(ck + disc) / 2.0, -2.0 * kk / (ck + disc)] {
+                let best = e
+                    .values
+                    .iter()
+                    .map(|l| (l - Complex::new(root, 0.0)).norm() / root.abs())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(best <= 1e-6, "root {root}: relative error {best:e}");
+            }
+        }
     }
 
     /// Jordan blocks: the eigenvalue of a k × k block J_k(μ) is computed to about ε^(1/k)

@@ -32,10 +32,20 @@
 //! committed state; η is part of the state a restored simulation needs to continue
 //! bitwise.
 //!
+//! Jacobian refresh (the same section of Hairer & Wanner: recompute the Jacobian when the
+//! simplified iteration diverges): when an update is not smaller than the one before
+//! (θ_k ≥ 1), K_a and C_a are re-formed at the current iterate (exact, dual numbers) and
+//! the iteration continues as Newton's method from there; the refreshed Jacobians stay the
+//! stepper's (they are part of its state). A smooth problem never needs it; where the loads'
+//! derivatives change by orders of magnitude within one step (local flow barely supersonic
+//! behind a shock near detachment, where the piston coefficients grow as (M_SE² − 1)^(−7/2),
+//! issue 11's campaign seed 0x1100000000020d) the frozen-Jacobian iteration stalls, and
+//! the refreshed one converges or reaches the typed out-of-envelope error of the loads.
+//!
 //! A step whose iteration does not converge within the cap is an error and the state is
 //! left as it was.
 
-use super::aeroelastic::{AeroelasticModel, ModalWorkspace};
+use super::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -123,6 +133,8 @@ pub struct ModalNewmark {
     jacobians: Option<(Vec<f64>, Vec<f64>)>,
     newton: LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     ws: ModalWorkspace<f64>,
+    /// Dual-number workspace of a Jacobian refresh (allocated at the first one).
+    dual_ws: Option<Box<ModalWorkspace<D8>>>,
     next: State,
     residual: nalgebra::DVector<f64>,
     /// η = θ/(1 − θ) of the last step that measured the contraction θ of the iteration
@@ -154,6 +166,7 @@ impl ModalNewmark {
             jacobians,
             newton,
             ws: model.workspace(),
+            dual_ws: None,
             next: State::zeros(n),
             residual: nalgebra::DVector::zeros(n),
             rate: 1.0,
@@ -277,19 +290,18 @@ impl ModalNewmark {
                 return Err(StepError::NonFinite);
             }
             // Error estimate of the updated iterate, η‖δ_k‖ (module docs).
-            let eta = if it == 1 {
+            // (Before any θ of this step, or after a Jacobian refresh, from the last rate.)
+            let theta = rel / previous_rel;
+            let eta = if previous_rel.is_nan() {
                 self.rate.max(f64::EPSILON).powf(0.8)
+            } else if theta < 1.0 {
+                theta / (1.0 - theta)
             } else {
-                let theta = rel / previous_rel;
-                if theta < 1.0 {
-                    theta / (1.0 - theta)
-                } else {
-                    f64::INFINITY
-                }
+                f64::INFINITY
             };
             let tol = self.params.tolerance;
             if eta * rel <= tol || (it > 1 && rel <= tol) || update == 0.0 {
-                if it > 1 && eta.is_finite() {
+                if !previous_rel.is_nan() && eta.is_finite() {
                     self.rate = eta;
                 }
                 // Commit the updated iterate.
@@ -307,6 +319,23 @@ impl ModalNewmark {
                 });
             }
             previous_rel = rel;
+            if theta >= 1.0 {
+                if let Some((ka, ca)) = &mut self.jacobians {
+                    // Diverging (θ ≥ 1): Newton from the current iterate (module docs).
+                    for i in 0..n {
+                        (next.u[i], next.v[i]) =
+                            kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
+                    }
+                    let ws = self
+                        .dual_ws
+                        .get_or_insert_with(|| Box::new(model.workspace::<D8>()));
+                    model
+                        .jacobians(fs, &next.u, &next.v, ws, true, ka, ca)
+                        .map_err(StepError::Aerodynamics)?;
+                    self.newton = newton_matrix(dt, &self.c, &self.k, self.jacobians.as_ref()).lu();
+                    previous_rel = f64::NAN;
+                }
+            }
         }
         Err(StepError::NotConverged {
             iterations: 0,

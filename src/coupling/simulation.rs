@@ -161,6 +161,10 @@ pub enum SimulationError {
         error: StepError,
     },
     Stability(StabilityError),
+    /// New inputs would give outputs that are not all finite (at the current state).
+    NonFiniteOutputs {
+        time: f64,
+    },
     /// A setting outside its range: name, value, allowed range.
     Setting {
         name: &'static str,
@@ -177,6 +181,10 @@ impl fmt::Display for SimulationError {
             SimulationError::Equilibrium(e) => write!(f, "{e}"),
             SimulationError::Step { time, error } => write!(f, "at t = {time} s: {error}"),
             SimulationError::Stability(e) => write!(f, "{e}"),
+            SimulationError::NonFiniteOutputs { time } => write!(
+                f,
+                "at t = {time} s the outputs at this flight condition would not be finite"
+            ),
             SimulationError::Setting { name, value, range } => {
                 write!(f, "{name} = {value} is outside {range}")
             }
@@ -435,7 +443,8 @@ impl Simulation {
 
     /// Changes the flight condition (held until the next change). Validated: on error the
     /// simulation is unchanged. The loads at the current state are re-evaluated so that the
-    /// outputs belong to the new inputs and an out-of-envelope condition is caught here.
+    /// outputs belong to the new inputs and an out-of-envelope condition is caught here;
+    /// outputs that would not be finite are [`SimulationError::NonFiniteOutputs`].
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), SimulationError> {
         if inputs == self.inputs {
             return Ok(());
@@ -445,6 +454,9 @@ impl Simulation {
         trial.fs = fs;
         trial.inputs = inputs;
         trial.refresh_loads()?;
+        if !trial.outputs().is_finite() {
+            return Err(SimulationError::NonFiniteOutputs { time: trial.time });
+        }
         *self = trial;
         Ok(())
     }
@@ -517,7 +529,9 @@ impl Simulation {
             .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))
     }
 
-    /// Advances by `h` \[s\] in sub-steps of at most Δt. Transactional.
+    /// Advances by `h` \[s\] in sub-steps of at most Δt. Transactional: on error (including
+    /// outputs at the end that would not be finite, [`StepError::NonFinite`]) the simulation
+    /// is exactly as before the call.
     pub fn advance(&mut self, h: f64) -> Result<(), SimulationError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(SimulationError::Setting {
@@ -539,13 +553,11 @@ impl Simulation {
             };
             match &mut trial_stepper {
                 Stepper::Modal(m) => {
-                    if m.params.dt != sub {
-                        m.set_dt(sub);
-                    }
-                    resultants = m
-                        .step(&self.model, &self.fs, &mut trial_state)
-                        .map_err(fail)?
-                        .1;
+                    resultants = modal_step(&self.model, &self.fs, m, &mut trial_state, sub, 0)
+                        .map_err(|(offset, error)| SimulationError::Step {
+                            time: t0 + s as f64 * sub + offset,
+                            error,
+                        })?;
                 }
                 Stepper::Full(f) => {
                     if f.params.dt != sub {
@@ -597,10 +609,22 @@ impl Simulation {
                     error: StepError::Aerodynamics(e),
                 })?;
         }
-        self.state = trial_state;
-        self.stepper = trial_stepper;
-        self.resultants = resultants;
+        // Commit only outputs that are all finite (a response can overflow in the outputs
+        // before the state: the coefficients divide by q, the twist by the chord).
+        let previous = (
+            std::mem::replace(&mut self.state, trial_state),
+            std::mem::replace(&mut self.stepper, trial_stepper),
+            std::mem::replace(&mut self.resultants, resultants),
+        );
         self.time = t0 + h;
+        if !self.outputs().is_finite() {
+            (self.state, self.stepper, self.resultants) = previous;
+            self.time = t0;
+            return Err(SimulationError::Step {
+                time: t0 + h,
+                error: StepError::NonFinite,
+            });
+        }
         Ok(())
     }
 
@@ -656,14 +680,13 @@ impl Simulation {
     /// or incidence moved beyond the tolerances since the last one.
     pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
         let key = (self.inputs.mach, self.inputs.alpha);
-        let stale = match &self.flutter {
-            None => true,
-            Some(((m, a), _)) => {
-                (m - key.0).abs() > FLUTTER_MACH_TOLERANCE
-                    || (a - key.1).abs() > FLUTTER_ALPHA_TOLERANCE_RAD
-            }
-        };
-        if stale {
+        let current = self.flutter.filter(|((m, a), _)| {
+            (m - key.0).abs() <= FLUTTER_MACH_TOLERANCE
+                && (a - key.1).abs() <= FLUTTER_ALPHA_TOLERANCE_RAD
+        });
+        let (searched_at, summary) = if let Some(f) = current {
+            f
+        } else {
             let params = FlutterParams {
                 q_min: 0.0,
                 // Without a given temperature, P∞ must stay within the standard atmosphere
@@ -681,18 +704,14 @@ impl Simulation {
             let r = FlutterAnalysis::new(&self.model, key.0, key.1, params)
                 .run()
                 .map_err(SimulationError::Stability)?;
-            self.flutter = Some((
-                key,
-                FlutterSummary {
-                    q_flutter: r.q_flutter,
-                    frequency_hz: r.frequency_hz.unwrap_or(0.0),
-                },
-            ));
-        }
-        let summary = self.flutter.map(|(_, s)| s).unwrap_or(FlutterSummary {
-            q_flutter: None,
-            frequency_hz: 0.0,
-        });
+            let summary = FlutterSummary {
+                q_flutter: r.q_flutter,
+                // 0 when no flutter (documented on FlutterOutputs).
+                frequency_hz: r.frequency_hz.unwrap_or(0.0),
+            };
+            self.flutter = Some((key, summary));
+            (key, summary)
+        };
         // ZW margin and damping at the current q from a linearisation here, reused while the
         // inputs stay within the recompute tolerances.
         let (zw_margin, min_damping_ratio) = match self.stability {
@@ -725,11 +744,10 @@ impl Simulation {
                 (zw, damping)
             }
         };
-        let mach = self.flutter.map_or(key.0, |((m, _), _)| m);
         Ok(FlutterOutputs {
             margin: summary.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
             q_flutter: summary.q_flutter.unwrap_or(0.0),
-            location: summary.location(mach),
+            location: summary.location(searched_at.0),
             frequency_hz: summary.frequency_hz,
             zw_margin,
             min_damping_ratio,
@@ -914,6 +932,45 @@ impl Simulation {
             ..self.clone()
         };
         Ok(())
+    }
+}
+
+/// How often a modal sub-step whose coupling iteration does not converge is halved before
+/// the failure is final (down to Δt/16).
+pub const MAX_STEP_HALVINGS: u32 = 4;
+
+/// One modal sub-step of `dt`; on non-convergence of the coupling iteration, the same
+/// interval as two steps of dt/2 (recursively, at most [`MAX_STEP_HALVINGS`] times), and
+/// the stepper back at `dt` afterwards. A smooth problem never needs it. Near a singularity
+/// of the loads within the step (local flow reaching sonic behind a shock, where the
+/// pressure's derivative is infinite) the iteration stalls instead of reaching it; the
+/// shorter steps either pass or end at the typed out-of-envelope error that names the cause
+/// (issue 11's campaign, seed 0x110001000011a6: subsonic flow at strip 38 within half the
+/// step). The error carries the time offset of the failing step within `dt`.
+fn modal_step(
+    model: &AeroelasticModel,
+    fs: &FreeStream,
+    m: &mut ModalNewmark,
+    state: &mut State,
+    dt: f64,
+    halvings: u32,
+) -> Result<Resultants<f64>, (f64, StepError)> {
+    if m.params.dt != dt {
+        m.set_dt(dt);
+    }
+    match m.step(model, fs, state) {
+        Ok((_, r)) => Ok(r),
+        Err(e @ StepError::NotConverged { .. }) if halvings >= MAX_STEP_HALVINGS => Err((0.0, e)),
+        Err(StepError::NotConverged { .. }) => {
+            // `state` is unchanged by the failed step.
+            let half = 0.5 * dt;
+            modal_step(model, fs, m, state, half, halvings + 1)?;
+            let r = modal_step(model, fs, m, state, half, halvings + 1)
+                .map_err(|(offset, e)| (half + offset, e))?;
+            m.set_dt(dt);
+            Ok(r)
+        }
+        Err(e) => Err((0.0, e)),
     }
 }
 

@@ -274,6 +274,7 @@ impl<'a> Sink<'a> {
         let Some(logger) = self.callbacks.logger else {
             return;
         };
+        // Cannot fail: the interior NULs are replaced.
         let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
         // SAFETY: `logger` is the host's fmi2CallbackLogger; every pointer argument is a
         // valid NUL-terminated string that outlives the call, and the one variadic argument
@@ -1018,6 +1019,7 @@ impl<M: CoSimModel> Instance<M> {
             inner.strings.clear();
             for &vr in vrs {
                 match inner.model.get_string(vr) {
+                    // Cannot fail: the interior NULs are replaced.
                     Ok(s) => inner
                         .strings
                         .push(CString::new(s.replace('\0', " ")).unwrap_or_default()),
@@ -1057,6 +1059,8 @@ impl<M: CoSimModel> Instance<M> {
                     Err(e) => return sink.model_error(call, &e),
                 };
                 if let Err(e) = inner.model.set_string(vr, value.unwrap_or("")) {
+                    // Restores values the model itself returned and accepted a moment ago;
+                    // the error reported is the one that stopped the call.
                     for (vr, old) in undo.iter().rev() {
                         let _ = inner.model.set_string(*vr, old);
                     }

@@ -1,5 +1,7 @@
 //! The fin definition: planform, section, material, mesh density, retained modes and hinge
-//! line (`shared/spec/fmu.md`, "The fin definition file"; physics.md §2).
+//! line (physics.md §2). The file format, every key with its unit, default and limit, is
+//! documented for users in `docs/fin-format.md`; a test keeps that document, the example
+//! files `examples/fins/*.json` and this module in step.
 //!
 //! The JSON file keeps lengths in metres and angles in degrees. Every value is validated
 //! when a [`Fin`] is built, and a violation is reported as a [`FinError`] that names the
@@ -293,7 +295,7 @@ fn count_in_range(key: &'static str, value: usize, min: usize, max: usize) -> Re
 }
 
 impl Fin {
-    /// Validates a definition (the rules of `shared/spec/fmu.md` and physics.md §2).
+    /// Validates a definition (the rules listed in `docs/fin-format.md`; physics.md §2).
     pub fn new(def: FinDefinition) -> Result<Self, FinError> {
         let p = &def.planform;
         let s = &def.section;
@@ -372,6 +374,8 @@ impl Fin {
 
     /// The definition as JSON (pretty-printed).
     pub fn to_json(&self) -> String {
+        // Cannot fail: plain structs of numbers (serde_json fails only on maps with
+        // non-string keys or a failing writer).
         serde_json::to_string_pretty(&self.def).unwrap_or_default()
     }
 
@@ -467,9 +471,7 @@ fn split_elements(n: usize, lengths: [f64; 3]) -> [usize; 3] {
     order.sort_by(|&a, &b| {
         let ra = share[a] - share[a].floor();
         let rb = share[b] - share[b].floor();
-        rb.partial_cmp(&ra)
-            .unwrap_or(std::cmp::Ordering::Equal)
-            .then(a.cmp(&b))
+        rb.total_cmp(&ra).then(a.cmp(&b))
     });
     for &k in order.iter().cycle().take(spare - given) {
         counts[k] += 1;
@@ -631,5 +633,42 @@ mod tests {
         assert!(err.to_string().contains("`modes` = 40"), "{err}");
         let err = Fin::from_json(r#"{"modes": -1}"#).unwrap_err();
         assert!(matches!(err.error, FinError::Parse { .. }), "{err}");
+    }
+
+    /// `docs/fin-format.md` lists every key of the definition in its group's table with the
+    /// default this module uses, and its examples are valid fins: `examples/fins/atm.json` is
+    /// the default, `examples/fins/magnesium_plate.json` the plate of issue 11.
+    #[test]
+    fn the_format_document_and_the_examples_match_the_definition() {
+        let doc = include_str!("../../docs/fin-format.md");
+        let atm = Fin::from_json(include_str!("../../examples/fins/atm.json")).unwrap();
+        assert_eq!(atm, Fin::default());
+        let plate =
+            Fin::from_json(include_str!("../../examples/fins/magnesium_plate.json")).unwrap();
+        assert_eq!(plate.definition().mesh.spanwise, 40);
+        let defaults = serde_json::to_value(FinDefinition::default()).unwrap();
+        let mut keys = 0;
+        for (group, value) in defaults.as_object().unwrap() {
+            let section = doc
+                .split(&format!("### `{group}`"))
+                .nth(1)
+                .unwrap_or_else(|| panic!("no section for `{group}`"));
+            let section = section.split("\n### ").next().unwrap();
+            let entries: Vec<(String, serde_json::Value)> = match value.as_object() {
+                Some(o) => o.iter().map(|(k, v)| (k.clone(), v.clone())).collect(),
+                None => vec![(group.clone(), value.clone())],
+            };
+            for (key, default) in entries {
+                let row = section
+                    .lines()
+                    .find(|l| l.starts_with(&format!("| `{key}` |")))
+                    .unwrap_or_else(|| panic!("no row for `{group}.{key}`"));
+                let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+                let documented: f64 = cells[3].parse().unwrap_or_else(|_| panic!("{row}"));
+                assert_eq!(Some(documented), default.as_f64(), "{group}.{key}: {row}");
+                keys += 1;
+            }
+        }
+        assert_eq!(keys, 14);
     }
 }

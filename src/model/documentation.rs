@@ -47,7 +47,7 @@ more are outside the structural model's validity.</li>
 segment pressures lowers C<sub>A</sub> by ~8 % on a 20-element chord (first order in the
 spacing).</li>
 </ul>
-<h2>Validation (ATM wing, physics.md &sect;8)</h2>
+<h2>Validation (ATM wing: the approximated Torii&ndash;Matsuzaki flutter wind-tunnel wing)</h2>
 <table border="1" cellpadding="3">
 <tr><th>quantity</th><th>reference</th><th>this model</th></tr>
 <tr><td>mass</td><td>0.104 kg</td><td>0.10397 kg</td></tr>

@@ -108,9 +108,6 @@ pub struct FinModel {
     /// Whether the linear-validity warning was logged. Shared (not copied) by the FMU
     /// states taken from this model, so that it is logged once per instance.
     validity_warned: Arc<AtomicBool>,
-    /// Scratch copy of the simulation state before a step, for rolling back a step whose
-    /// outputs are not finite (capacity kept between steps).
-    rollback: Vec<f64>,
 }
 
 /// Degrees of an FMU angle [rad]: the shortest decimal value (at most 12 decimals) that
@@ -123,6 +120,7 @@ fn degrees(rad: f64) -> f64 {
             (deg * p).round() / p
         })
         .find(|d| d.to_radians() == rad)
+        // No decimal of at most 12 places converts back: the plain conversion.
         .unwrap_or(deg)
 }
 
@@ -168,6 +166,8 @@ impl FinModel {
 
     /// The fin of the parameters (angles: rad in the FMU, degrees in the definition).
     fn fin(&self) -> Result<Fin, ModelError> {
+        // Cannot fail: the glue rejects values below each Integer variable's min (>= 1) in
+        // fmi2SetInteger and in a deserialised state.
         let count = |vr| usize::try_from(self.integer(vr)).unwrap_or(0);
         let def = FinDefinition {
             planform: Planform {
@@ -232,6 +232,7 @@ impl FinModel {
             structural_damping: self.real(vr::STRUCTURAL_DAMPING),
             dt: self.real(vr::DT),
             coupling_tolerance: self.real(vr::COUPLING_TOLERANCE),
+            // (Both counts have min 1 in the variable table, enforced by the glue.)
             max_coupling_iterations: usize::try_from(self.integer(vr::MAX_COUPLING_ITERATIONS))
                 .unwrap_or(0),
             start_at_equilibrium: self.boolean(vr::START_AT_EQUILIBRIUM),
@@ -303,6 +304,7 @@ impl FinModel {
         }
         let nx = MAX_MODES as u32;
         if (vr::F_FIRST..vr::F_FIRST + nx).contains(&r) {
+            // f[k] beyond the retained modes is 0 (documented in the variable table).
             return Ok(self
                 .frequencies_hz
                 .get((r - vr::F_FIRST) as usize)
@@ -347,6 +349,7 @@ impl FinModel {
             vr::CD => c.cd,
             vr::CH => c.ch,
             _ if (vr::X_FIRST..vr::X_FIRST + nx).contains(&r) => {
+                // x[k] beyond the retained modes is 0 (as f[k]).
                 o.x.get((r - vr::X_FIRST) as usize).copied().unwrap_or(0.0)
             }
             _ => return Err(not_a("Real", r)),
@@ -464,7 +467,6 @@ impl CoSimModel for FinModel {
             mass: 0.0,
             start_time: 0.0,
             validity_warned: Arc::new(AtomicBool::new(false)),
-            rollback: Vec::new(),
         }
     }
 
@@ -495,28 +497,19 @@ impl CoSimModel for FinModel {
                 _ => inputs.alpha = value,
             }
             if let Some(sim) = &mut self.sim {
-                // Validated and applied transactionally (an out-of-envelope flow is rejected).
-                // An invalid value (M <= 1, q < 0, |alpha| too large) is an error; a valid one
-                // the method cannot handle at this state (detached shock, no equilibrium)
-                // is discarded. Either way nothing changes.
-                self.rollback.clear();
-                sim.write_state(&mut self.rollback);
+                // Validated and applied transactionally (an out-of-envelope flow, or outputs
+                // that would not be finite, are rejected). An invalid value (M <= 1, q < 0,
+                // |alpha| too large) is an error; a valid one the method cannot handle at
+                // this state (detached shock, no equilibrium, non-finite outputs) is
+                // discarded. Either way nothing changes.
                 sim.set_inputs(inputs).map_err(|e| {
-                    let message = format!("{name} = {value}: {e}");
+                    let message = format!("{name} = {value}: {e}; the value is not applied");
                     match e {
                         SimulationError::Flow(_) => ModelError::error(message),
                         _ => ModelError::discard(message),
                     }
                 })?;
-                let outputs = sim.outputs();
-                if !outputs.is_finite() {
-                    let _ = sim.read_state(&self.rollback);
-                    return Err(ModelError::discard(format!(
-                        "{name} = {value}: the outputs at this flight condition would not be \
-                         finite; the value is not applied"
-                    )));
-                }
-                self.outputs = Some(outputs);
+                self.outputs = Some(sim.outputs());
                 self.flutter = None;
             } else if r == vr::MACH && value <= 1.0 {
                 return Err(ModelError::error(format!(
@@ -614,22 +607,10 @@ impl CoSimModel for FinModel {
                 MAX_SUBSTEPS_PER_DO_STEP * dt
             )));
         }
-        self.rollback.clear();
-        sim.write_state(&mut self.rollback);
+        // Transactional: on error (outputs that would not be finite included) the
+        // simulation is at the last good communication point.
         sim.advance(h).map_err(step_error)?;
         let outputs = sim.outputs();
-        if !outputs.is_finite() {
-            // Roll back to the last good communication point (bitwise, as a state restore).
-            let restored = sim.read_state(&self.rollback);
-            return Err(ModelError::error(format!(
-                "the response became non-finite (outputs at t = {} s are not all finite){}",
-                outputs.time,
-                match restored {
-                    Ok(()) => String::new(),
-                    Err(e) => format!("; rollback failed: {e}"),
-                }
-            )));
-        }
         self.check_validity(&outputs, log);
         self.outputs = Some(outputs);
         Ok(())

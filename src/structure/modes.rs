@@ -5,20 +5,28 @@
 //! A v = ω² v, A = M^−½ K M^−½, v = M^½ φ. Its lowest eigenvalues are the largest of
 //! A⁻¹ = M^½ K⁻¹ M^½, found by shift-invert Lanczos ([`super::lanczos`]) with one sparse
 //! Cholesky factorisation of K ([`super::sparse`]): O(nnz(L)) per iteration, no dense
-//! decomposition of the full matrices. Every returned mode is checked by its residual
-//! ‖K φ − ω² M φ‖ / ‖K φ‖.
+//! decomposition of the full matrices. Every returned mode is checked by the relative
+//! residual of the shift-invert problem it was computed from,
+//! ρ = ‖φ − ω² K⁻¹ M φ‖_M / ‖φ‖_M (‖x‖_M² = xᵀ M x), which bounds the relative error of
+//! ω²: for symmetric K, M and ‖φ‖_M = 1, the pencil has an eigenvalue 1/ω̂² within
+//! ‖K⁻¹Mφ − φ/ω²‖_M = ρ/ω² of 1/ω² (Parlett, *The Symmetric Eigenvalue Problem*, Thm. 4-5-1),
+//! so |ω̂²/ω² − 1| ≲ ρ. The force residual ‖K φ − ω² M φ‖ / ‖K φ‖ is not used: computing K φ
+//! cancels the stiff, light rotational DOF of thin plates, which leaves a round-off floor of
+//! order ε ω_max²/ω² (ω_max of the whole mesh); on a 0.3 mm plate with 2 mm bevels it is
+//! 6e−6 for modes accurate to 1e−14 (issue 11's campaign, seed 0x1100000000013b).
 //!
 //! **Sign convention**: each shape is scaled so that the transverse displacement w at the
 //! tip leading-edge node is positive; where it is negligible there (|w| < 10⁻³ of the
 //! largest tip |w|), the tip node with the largest |w| is made positive.
 
 use super::assembly::StructuralModel;
-use super::lanczos::{largest_eigenpairs, norm, LanczosError, LanczosParams};
+use super::lanczos::{largest_eigenpairs, LanczosError, LanczosParams};
 use super::sparse::{FactorError, SpdFactor};
 use std::fmt;
 
-/// Largest accepted relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of a returned mode.
-pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-6;
+/// Largest accepted residual ρ = ‖φ − ω² K⁻¹ M φ‖_M / ‖φ‖_M of a returned mode (a bound
+/// of the relative error of ω²; Lanczos stops at 1e−12 of it).
+pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-8;
 
 /// Mass-normalised normal modes.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,7 +37,7 @@ pub struct NormalModes {
     pub shapes: Vec<f64>,
     /// Free DOF count.
     pub dof: usize,
-    /// Relative residual of each mode.
+    /// Residual ρ = ‖φ − ω² K⁻¹ M φ‖_M / ‖φ‖_M of each mode (module documentation).
     pub residuals: Vec<f64>,
 }
 
@@ -87,16 +95,16 @@ impl NormalModes {
             .chunks_exact_mut(n)
             .for_each(|phi| phi.iter_mut().zip(&sqrt_m).for_each(|(p, s)| *p /= s));
         let mut omega: Vec<f64> = mu.iter().map(|m| (1.0 / m).sqrt()).collect();
-        let mut residuals = residuals_of(model, &omega, &shapes);
-        // The Ritz vectors of A⁻¹ converge in the energy of A⁻¹; the residual in K weighs the
-        // stiff, light rotational DOF near the thin edges heavily. Subspace-iteration sweeps
-        // (Bathe, *Finite Element Procedures*, §11.6) damp those components by ω²/ω_high².
+        let mut residuals = residuals_of(model, &mut factor, &omega, &shapes);
+        // Lanczos' own test is this residual in its basis; should the explicit one fail
+        // (loss of orthogonality), subspace-iteration sweeps (Bathe, *Finite Element
+        // Procedures*, §11.6) reduce it by about ω_k²/ω_(k+1)² each.
         for _ in 0..MAX_POLISH_SWEEPS {
             if residuals.iter().all(|&r| r <= MODE_RESIDUAL_TOLERANCE) {
                 break;
             }
             polish(model, &mut factor, &mut shapes, &mut omega);
-            residuals = residuals_of(model, &omega, &shapes);
+            residuals = residuals_of(model, &mut factor, &omega, &shapes);
         }
         for (k, &residual) in residuals.iter().enumerate() {
             if residual.is_nan() || residual > MODE_RESIDUAL_TOLERANCE {
@@ -141,28 +149,40 @@ impl NormalModes {
 /// Largest number of subspace-iteration sweeps after Lanczos.
 const MAX_POLISH_SWEEPS: usize = 4;
 
-/// Relative residuals ‖K φ − ω² M φ‖ / ‖K φ‖ of each mode.
-fn residuals_of(model: &StructuralModel, omega: &[f64], shapes: &[f64]) -> Vec<f64> {
+/// Residuals ρ = ‖φ − ω² K⁻¹ M φ‖_M / ‖φ‖_M of each mode (module documentation).
+fn residuals_of(
+    model: &StructuralModel,
+    factor: &mut SpdFactor,
+    omega: &[f64],
+    shapes: &[f64],
+) -> Vec<f64> {
     let n = model.dof_count();
-    let mut kphi = vec![0.0; n];
+    let mut y = vec![0.0; n];
     omega
         .iter()
         .zip(shapes.chunks_exact(n))
         .map(|(w, phi)| {
-            model.stiffness.mul_vec(phi, &mut kphi);
-            let knorm = norm(&kphi);
-            let w2 = w * w;
-            kphi.iter_mut()
+            y.iter_mut()
                 .zip(phi)
                 .zip(&model.mass)
-                .for_each(|((r, p), m)| *r -= w2 * m * p);
-            norm(&kphi) / knorm
+                .for_each(|((y, p), m)| *y = p * m);
+            factor.solve_in_place(&mut y);
+            let w2 = w * w;
+            let (mut r2, mut p2) = (0.0, 0.0);
+            for ((p, y), m) in phi.iter().zip(&y).zip(&model.mass) {
+                r2 += (p - w2 * y).powi(2) * m;
+                p2 += p * p * m;
+            }
+            (r2 / p2).sqrt()
         })
         .collect()
 }
 
 /// One subspace-iteration sweep: Y = K⁻¹ M Φ, then the Rayleigh–Ritz solution of
-/// (Yᵀ K Y) s = ω² (Yᵀ M Y) s in span(Y); Φ ← Y S, mass-normalised, ω ascending.
+/// (Yᵀ K Y) s = ω² (Yᵀ M Y) s in span(Y); Φ ← Y S, mass-normalised, ω ascending. Yᵀ K Y is
+/// formed as Yᵀ (M Φ) (K Y = M Φ; Bathe's form), never by a product with K, whose
+/// cancellation on thin plates would cost the frequencies their accuracy (1e−7 instead of
+/// 1e−14 on the plate of the module documentation).
 fn polish(model: &StructuralModel, factor: &mut SpdFactor, shapes: &mut [f64], omega: &mut [f64]) {
     use nalgebra::{DMatrix, SymmetricEigen};
     let n = model.dof_count();
@@ -172,9 +192,10 @@ fn polish(model: &StructuralModel, factor: &mut SpdFactor, shapes: &mut [f64], o
         col.iter_mut().zip(&model.mass).for_each(|(v, m)| *v *= m);
         factor.solve_in_place(col);
     }
-    let mut ky = vec![0.0; n * k];
-    for (col, out) in y.chunks_exact(n).zip(ky.chunks_exact_mut(n)) {
-        model.stiffness.mul_vec(col, out);
+    // K Y = M Φ.
+    let mut ky = shapes.to_vec();
+    for col in ky.chunks_exact_mut(n) {
+        col.iter_mut().zip(&model.mass).for_each(|(v, m)| *v *= m);
     }
     let mut kr = DMatrix::<f64>::zeros(k, k);
     let mut mr = DMatrix::<f64>::zeros(k, k);
@@ -227,6 +248,8 @@ fn polish(model: &StructuralModel, factor: &mut SpdFactor, shapes: &mut [f64], o
 /// +1 or −1 per the module's sign convention.
 fn mode_sign(model: &StructuralModel, phi: &[f64]) -> f64 {
     let mesh = &model.mesh;
+    // Cannot fail: only the root node line is clamped and the mesh has >= 2 spanwise
+    // elements, so every tip node's w is a free DOF.
     let tip = |i| phi[mesh.free_dof(mesh.node(i, mesh.n_s), 0).unwrap_or(0)];
     let largest = (0..=mesh.n_c)
         .map(tip)

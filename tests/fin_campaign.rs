@@ -1,0 +1,104 @@
+//! Random-fin campaign (issue 11): seeded valid fins, from magnesium to steel, tapered and
+//! swept, 6 × 6 to 24 × 60 elements and 2–16 modes, at M 1.2–5, α 0–5° and q up to
+//! 150 kPa (see `campaign/generator.rs`), each through `modes`, `steady`, `flutter`, a short
+//! `simulate` and the FMU's C ABI (`campaign/stages.rs`). Every outcome is classified by the
+//! type of its result or error (`campaign/outcome.rs`): results, answers (typed physics or
+//! definition errors naming their cause) and defects (numerical failures, non-finite values,
+//! panics, FMU/API mismatches). The tests fail on any defect, naming its seed.
+//!
+//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, about a minute
+//!   on two cores; `AEROFIN_CAMPAIGN_SAMPLES` and `AEROFIN_CAMPAIGN_SEED` override the count
+//!   and the first seed.
+//! * `long_campaign` (ignored): [`LONG_SAMPLES`] samples from another first seed, run once
+//!   for the record:
+//!   `cargo test --release --test fin_campaign long_campaign -- --ignored --nocapture`.
+//! * `regression_seeds`: the samples that failed before the fixes of issue 11.
+//!
+//! Each prints the outcome table (class × stage) and the wall time.
+#![cfg(all(target_os = "linux", target_arch = "x86_64"))]
+
+mod campaign;
+mod common;
+
+use std::time::Instant;
+
+/// Samples of the bounded campaign.
+const BOUNDED_SAMPLES: u64 = 400;
+/// First seed of the bounded campaign.
+const BOUNDED_SEED: u64 = 0x0011_0000_0000_0000;
+/// Samples and first seed of the long campaign.
+const LONG_SAMPLES: u64 = 5000;
+const LONG_SEED: u64 = 0x0011_0001_0000_0000;
+
+/// Seeds of samples that failed before the fixes of issue 11 (see the README's robustness
+/// table for each cause and fix).
+const REGRESSION_SEEDS: &[u64] = &[];
+
+fn env_u64(name: &str) -> Option<u64> {
+    let v = std::env::var(name).ok()?;
+    match v.strip_prefix("0x") {
+        Some(hex) => u64::from_str_radix(hex, 16).ok(),
+        None => v.parse().ok(),
+    }
+}
+
+fn threads() -> usize {
+    env_u64("AEROFIN_CAMPAIGN_THREADS")
+        .map(|t| t as usize)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Runs the seeds, prints the table and the defects, and fails on any defect.
+fn campaign(name: &str, seeds: &[u64]) {
+    // Build and load the library before the clock starts.
+    common::fmu();
+    let started = Instant::now();
+    let reports = campaign::run(seeds, threads());
+    let wall = started.elapsed().as_secs_f64();
+    let slowest = reports
+        .iter()
+        .max_by(|a, b| a.seconds.total_cmp(&b.seconds))
+        .map_or((0, 0.0), |r| (r.seed, r.seconds));
+    eprintln!(
+        "\n{name}: {} samples (seeds {:#x}..), {} threads, wall time {wall:.1} s, slowest sample {:#x} {:.2} s\n{}",
+        reports.len(),
+        seeds.first().copied().unwrap_or(0),
+        threads(),
+        slowest.0,
+        slowest.1,
+        campaign::table(&reports)
+    );
+    let defects = campaign::defects(&reports);
+    for (seed, d) in &defects {
+        eprintln!("seed {seed:#x}: {d}");
+    }
+    assert!(
+        defects.is_empty(),
+        "{name}: {} defects (first: seed {:#x}: {})",
+        defects.len(),
+        defects[0].0,
+        defects[0].1
+    );
+}
+
+#[test]
+fn bounded_campaign() {
+    let n = env_u64("AEROFIN_CAMPAIGN_SAMPLES").unwrap_or(BOUNDED_SAMPLES);
+    let first = env_u64("AEROFIN_CAMPAIGN_SEED").unwrap_or(BOUNDED_SEED);
+    let seeds: Vec<u64> = (0..n).map(|k| first.wrapping_add(k)).collect();
+    campaign("bounded campaign", &seeds);
+}
+
+#[test]
+#[ignore = "long: 5000 samples, about an hour on two cores"]
+fn long_campaign() {
+    let n = env_u64("AEROFIN_CAMPAIGN_SAMPLES").unwrap_or(LONG_SAMPLES);
+    let first = env_u64("AEROFIN_CAMPAIGN_SEED").unwrap_or(LONG_SEED);
+    let seeds: Vec<u64> = (0..n).map(|k| first.wrapping_add(k)).collect();
+    campaign("long campaign", &seeds);
+}
+
+#[test]
+fn regression_seeds() {
+    campaign("regression seeds", REGRESSION_SEEDS);
+}
