@@ -12,7 +12,13 @@
 //!   operator only involves the stiff unretained modes and contracts.
 //!
 //! Non-convergence (divergence, a singular Jacobian, an out-of-envelope load) is a typed
-//! error carrying the residual history, never a silently wrong shape.
+//! error carrying the residual history, never a silently wrong shape. Newton's iteration
+//! that does not converge after its tangent stiffness Ω² − ∂Q/∂x turned singular or
+//! indefinite (determinant ≤ 0; the structure alone has det Ω² > 0) has crossed the
+//! divergence boundary: near a fold of the equilibrium path (static divergence, where the
+//! nonlinear aerodynamic stiffness makes the path turn back) Newton cycles about the fold
+//! without a solution, which is reported as [`EquilibriumError::Divergence`] (issue 11's
+//! campaign, seed 0x1100000000017f at 80.35 kPa, before its fixes).
 
 use super::aeroelastic::{AeroelasticModel, D8};
 use super::eigen::{eigen, EigenError};
@@ -48,6 +54,14 @@ pub enum EquilibriumError {
     Aerodynamics(OutOfEnvelope),
     /// The tangent stiffness K − K_aero is singular (static divergence).
     SingularJacobian { iteration: usize },
+    /// No convergence, and the tangent stiffness Ω² − ∂Q/∂x became singular or indefinite
+    /// (determinant ≤ 0) at an iterate: the iteration crossed the divergence boundary, the
+    /// equilibrium path folds near this flight condition (static divergence). The residual
+    /// norm of each iteration.
+    Divergence {
+        iteration: usize,
+        residual_history: Vec<f64>,
+    },
     /// The cap was reached; the residual norm of each iteration.
     NotConverged { residual_history: Vec<f64> },
 }
@@ -59,6 +73,15 @@ impl fmt::Display for EquilibriumError {
             EquilibriumError::SingularJacobian { iteration } => write!(
                 f,
                 "static equilibrium: the aeroelastic tangent stiffness is singular at iteration {iteration} (static divergence)"
+            ),
+            EquilibriumError::Divergence {
+                iteration,
+                residual_history,
+            } => write!(
+                f,
+                "static equilibrium: none found in {} iterations, and the aeroelastic tangent stiffness became singular or indefinite (determinant <= 0) at iteration {iteration}: static divergence (the equilibrium path folds near this dynamic pressure); residual history {:?}",
+                residual_history.len(),
+                residual_history.iter().map(|r| format!("{r:.3e}")).collect::<Vec<_>>()
             ),
             EquilibriumError::NotConverged { residual_history } => write!(
                 f,
@@ -107,6 +130,7 @@ pub fn modal_equilibrium(
     let mut k_aero = vec![0.0; n * n];
     let mut c_dummy = vec![0.0; n * n];
     let mut history = Vec::new();
+    let mut indefinite = None;
     for iteration in 0..params.max_iterations {
         let (q, _) = model
             .jacobians(fs, &x, &zero, &mut ws, false, &mut k_aero, &mut c_dummy)
@@ -119,8 +143,12 @@ pub fn modal_equilibrium(
             n,
             |r, c| if r == c { omega2[r] } else { 0.0 } - k_aero[r * n + c],
         );
-        let dx = tangent
-            .lu()
+        let lu = tangent.lu();
+        let det = lu.determinant();
+        if indefinite.is_none() && (det.is_nan() || det <= 0.0) {
+            indefinite = Some(iteration);
+        }
+        let dx = lu
             .solve(&DVector::from_vec(residual))
             .ok_or(EquilibriumError::SingularJacobian { iteration })?;
         x.iter_mut().zip(dx.iter()).for_each(|(x, d)| *x += d);
@@ -144,9 +172,19 @@ pub fn modal_equilibrium(
             break;
         }
     }
-    Err(EquilibriumError::NotConverged {
-        residual_history: history,
-    })
+    Err(not_converged(indefinite, history))
+}
+
+/// The error of a Newton iteration that did not converge: [`EquilibriumError::Divergence`]
+/// if its tangent stiffness was singular or indefinite at iteration `indefinite`.
+fn not_converged(indefinite: Option<usize>, residual_history: Vec<f64>) -> EquilibriumError {
+    match indefinite {
+        Some(iteration) => EquilibriumError::Divergence {
+            iteration,
+            residual_history,
+        },
+        None => EquilibriumError::NotConverged { residual_history },
+    }
 }
 
 /// ‖Ω⁻² Q‖: the size of the displacement the loads produce (convergence scale).
@@ -234,6 +272,7 @@ pub fn full_equilibrium(
     let wdot = vec![D8::constant(0.0); mesh.node_count()];
     let mut history = Vec::new();
     let mut f_full = vec![0.0; ndof];
+    let mut indefinite = None;
     for _ in 0..params.max_iterations {
         // w = u_w + Σ ε_k φ_k,w: derivatives along the retained modes.
         for (node, w) in w.iter_mut().enumerate() {
@@ -275,11 +314,16 @@ pub fn full_equilibrium(
         let p = subspace_coordinates(model, &u, n);
         let residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * p[k]).collect();
         let tangent = DMatrix::from_fn(n, n, |r, c| if r == c { omega2[r] } else { 0.0 }) - &jq;
-        let dp = tangent.lu().solve(&DVector::from_vec(residual)).ok_or(
-            EquilibriumError::SingularJacobian {
-                iteration: history.len(),
-            },
-        )?;
+        let lu = tangent.lu();
+        let det = lu.determinant();
+        if indefinite.is_none() && (det.is_nan() || det <= 0.0) {
+            indefinite = Some(history.len());
+        }
+        let dp =
+            lu.solve(&DVector::from_vec(residual))
+                .ok_or(EquilibriumError::SingularJacobian {
+                    iteration: history.len(),
+                })?;
         // Complement by the fixed point: q⊥ = P⊥ K⁻¹ F.
         let mut u_fp = f_full.clone();
         factor.solve_in_place(&mut u_fp);
@@ -323,9 +367,7 @@ pub fn full_equilibrium(
             });
         }
     }
-    Err(EquilibriumError::NotConverged {
-        residual_history: history,
-    })
+    Err(not_converged(indefinite, history))
 }
 
 /// Modal coordinates p = Φᵀ M u of a free-DOF vector.
@@ -348,4 +390,69 @@ fn subspace_coordinates(model: &AeroelasticModel, u: &[f64], count: usize) -> Ve
                 .sum()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aerodynamics::gas::free_stream::FlowCondition;
+    use crate::aerodynamics::loads::AeroSettings;
+    use crate::geometry::fin::FinDefinition;
+    use crate::geometry::Fin;
+
+    /// Issue 11's campaign sample 0x1100000000017f: a tapered steel-like fin (c_r 0.169 m,
+    /// c_t 0.059 m, b 0.348 m, Λ 3.54°, t 1.55 mm, 2 modes, 20 × 52) at M 4.80, α 0.702°,
+    /// T 306.5 K. Its equilibrium path folds between 80 and 80.35 kPa (the nonlinear
+    /// aerodynamic stiffness softens the first mode faster than the undeformed tangent,
+    /// which stays definite up to ~95 kPa): at 80 kPa Newton converges; at 80.35 kPa it
+    /// cycles about the fold with the residual stalled near 2e−2 and the tangent's
+    /// determinant changing sign, which is the typed static divergence, not a bare
+    /// non-convergence; at 100 kPa, past the linear divergence, it finds the unstable
+    /// equilibrium on the other side.
+    #[test]
+    fn a_fold_of_the_equilibrium_path_is_static_divergence() {
+        let mut def = FinDefinition::default();
+        def.planform.root_chord = 0.16907749541306216;
+        def.planform.tip_chord = 0.05920615494302003;
+        def.planform.span = 0.3477350619516801;
+        def.planform.sweep_le = 3.54;
+        def.section.thickness = 0.0015494343787877743;
+        def.section.le_bevel = 0.019635763842473758;
+        def.section.te_bevel = 0.011584947848047191;
+        def.material.youngs_modulus = 96708013503.28381;
+        def.material.poisson_ratio = 0.3362648866956882;
+        def.material.density = 7545.325493057499;
+        def.mesh.chordwise = 20;
+        def.mesh.spanwise = 52;
+        def.modes = 2;
+        def.hinge.x_root = 0.08092034772519598;
+        let model =
+            AeroelasticModel::new(&Fin::new(def).unwrap(), AeroSettings::default()).unwrap();
+        let at = |q: f64| {
+            let fs = FreeStream::new(FlowCondition {
+                mach: 4.802219949867745,
+                dynamic_pressure: q,
+                alpha: 0.702f64.to_radians(),
+                static_temperature: Some(306.4731040288565),
+            })
+            .unwrap();
+            modal_equilibrium(&model, &fs, &[0.0; 2], EquilibriumParams::default())
+        };
+        assert!(at(80e3).is_ok());
+        match at(80352.1) {
+            Err(EquilibriumError::Divergence {
+                iteration,
+                residual_history,
+            }) => {
+                assert!(iteration > 0 && residual_history.len() == 40, "{iteration}");
+                assert!(
+                    residual_history.iter().all(|r| *r > 1e-2),
+                    "{residual_history:?}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        let beyond = at(100e3).unwrap();
+        assert!(beyond.x[0] < 0.0, "{:?}", beyond.x);
+    }
 }

@@ -116,7 +116,9 @@ pub fn flow(_: &FlowError) -> Class {
 pub fn equilibrium(e: &EquilibriumError) -> Class {
     match e {
         EquilibriumError::Aerodynamics(o) => envelope(o),
-        EquilibriumError::SingularJacobian { .. } => Class::StaticDivergence,
+        EquilibriumError::SingularJacobian { .. } | EquilibriumError::Divergence { .. } => {
+            Class::StaticDivergence
+        }
         EquilibriumError::NotConverged { .. } => Class::Defect(Defect::EquilibriumNotConverged),
     }
 }
