@@ -12,7 +12,8 @@
 //! * `long_campaign` (ignored): [`LONG_SAMPLES`] samples from another first seed, run once
 //!   for the record:
 //!   `cargo test --release --test fin_campaign long_campaign -- --ignored --nocapture`.
-//! * `regression_seeds`: the samples that failed before the fixes of issue 11.
+//! * `regression_seeds_sample` (in the test command) and `regression_seeds_all` (ignored):
+//!   the samples that failed before the fixes of issue 11 (`campaign/regression_seeds.txt`).
 //!
 //! Each prints the outcome table (class × stage) and the wall time.
 #![cfg(all(target_os = "linux", target_arch = "x86_64"))]
@@ -30,9 +31,23 @@ const BOUNDED_SEED: u64 = 0x0011_0000_0000_0000;
 const LONG_SAMPLES: u64 = 5000;
 const LONG_SEED: u64 = 0x0011_0001_0000_0000;
 
-/// Seeds of samples that failed before the fixes of issue 11 (see the README's robustness
-/// table for each cause and fix).
-const REGRESSION_SEEDS: &[u64] = &[];
+/// Every seed whose sample failed before the fixes of issue 11, with the stage and defect
+/// class it had (`campaign/regression_seeds.txt`).
+const REGRESSION_SEEDS: &str = include_str!("campaign/regression_seeds.txt");
+
+/// The regression seeds and their pre-fix classes.
+fn regression_seeds() -> Vec<(u64, String)> {
+    REGRESSION_SEEDS
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let (seed, class) = l.split_once(' ').unwrap_or((l, ""));
+            let seed = u64::from_str_radix(seed.trim_start_matches("0x"), 16)
+                .unwrap_or_else(|e| panic!("regression seed {seed}: {e}"));
+            (seed, class.to_string())
+        })
+        .collect()
+}
 
 fn env_u64(name: &str) -> Option<u64> {
     let v = std::env::var(name).ok()?;
@@ -98,7 +113,33 @@ fn long_campaign() {
     campaign("long campaign", &seeds);
 }
 
+/// The regression seeds outside the bounded campaign's range (which runs the others): every
+/// one found during the fixes or whose defect was not the eigenvalue iteration's, and every
+/// tenth of those (1 594 of the 1 785: the QR iteration without exceptional shifts of
+/// issue 11).
 #[test]
-fn regression_seeds() {
-    campaign("regression seeds", REGRESSION_SEEDS);
+fn regression_seeds_sample() {
+    let bounded = BOUNDED_SEED..BOUNDED_SEED + BOUNDED_SAMPLES;
+    let mut eigen = 0;
+    let seeds: Vec<u64> = regression_seeds()
+        .into_iter()
+        .filter(|(seed, _)| !bounded.contains(seed))
+        .filter(|(_, class)| {
+            if class.contains("Eigenvalues") && !class.contains("during the fixes") {
+                eigen += 1;
+                eigen % 10 == 1
+            } else {
+                true
+            }
+        })
+        .map(|(seed, _)| seed)
+        .collect();
+    campaign("regression seeds (sample)", &seeds);
+}
+
+#[test]
+#[ignore = "1 785 samples, about 8 minutes on two cores"]
+fn regression_seeds_all() {
+    let seeds: Vec<u64> = regression_seeds().into_iter().map(|(s, _)| s).collect();
+    campaign("regression seeds (all)", &seeds);
 }
