@@ -6,9 +6,10 @@
 //! definition errors naming their cause) and defects (numerical failures, non-finite values,
 //! panics, FMU/API mismatches). The tests fail on any defect, naming its seed.
 //!
-//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, about a minute
-//!   on two cores; `AEROFIN_CAMPAIGN_SAMPLES` and `AEROFIN_CAMPAIGN_SEED` override the count
-//!   and the first seed.
+//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 39 s on this
+//!   2-core machine alone, 127 s with the regression sample beside it on a loaded machine;
+//!   `AEROFIN_CAMPAIGN_SAMPLES`, `AEROFIN_CAMPAIGN_SEED` and `AEROFIN_CAMPAIGN_THREADS`
+//!   override the count, the first seed and the worker threads.
 //! * `long_campaign` (ignored): [`LONG_SAMPLES`] samples from another first seed, run once
 //!   for the record:
 //!   `cargo test --release --test fin_campaign long_campaign -- --ignored --nocapture`.
@@ -105,7 +106,7 @@ fn bounded_campaign() {
 }
 
 #[test]
-#[ignore = "long: 5000 samples, about an hour on two cores"]
+#[ignore = "long: 5000 samples, 12 minutes on two cores"]
 fn long_campaign() {
     let n = env_u64("AEROFIN_CAMPAIGN_SAMPLES").unwrap_or(LONG_SAMPLES);
     let first = env_u64("AEROFIN_CAMPAIGN_SEED").unwrap_or(LONG_SEED);
