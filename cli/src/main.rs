@@ -1,4 +1,6 @@
-//! `aerofin`: the command-line tool of AeroelasticFin (`shared/spec/fmu.md`).
+//! `aerofin`: the command-line tool of AeroelasticFin (its interface follows the project's
+//! interface specification, kept outside the repository; the fin file format is documented
+//! in `docs/fin-format.md`).
 //!
 //! Subcommands: `modes`, `steady`, `simulate`, `flutter`, `envelope`. Each takes `--fin
 //! FILE.json` (default: the embedded ATM wing) and `--json`. `steady` and `simulate` go
@@ -33,7 +35,9 @@ Angles are in degrees on the command line (the FMU uses rad). A fin definition f
    \"mount\": {\"kind\": \"clamped\"}}
 Missing keys take these defaults; unknown keys are an error. An all-movable fin:
    \"mount\": {\"kind\": \"spindle\", \"hinge_stiffness\": 800.0, \"hinge_damping\": 0.0,
-             \"freeplay\": 0.0, \"spindle_inertia\": 0.0}   (docs/mount.md)";
+             \"freeplay\": 0.0, \"spindle_inertia\": 0.0}   (docs/mount.md)
+Every key with its unit, default and limit: docs/fin-format.md in the repository (examples:
+examples/fins/*.json).";
 
 #[derive(Parser)]
 #[command(

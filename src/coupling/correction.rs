@@ -81,8 +81,14 @@ pub struct HarmonicCorrection {
 impl HarmonicCorrection {
     /// ΔQ(ik) per unit q∞, (n + 2) × (n + 1) (module docs).
     pub fn at(&mut self, k: f64) -> Result<DMatrix<Complex<f64>>, CorrectionError> {
+        // k = max_reduced_frequency() itself must stay within the solver's ω/U range after
+        // the division by b (one rounding each way).
+        let mut omega_over_u = k / self.reference_length;
+        if k <= self.max_reduced_frequency() {
+            omega_over_u = omega_over_u.min(self.solver.max_omega_over_u());
+        }
         self.solver
-            .generalised_forces_into(k / self.reference_length, &mut self.q_3d, &mut self.q_pt1)
+            .generalised_forces_into(omega_over_u, &mut self.q_3d, &mut self.q_pt1)
             .map_err(CorrectionError::LiftingSurface)?;
         let n = self.modes;
         Ok(DMatrix::from_fn(n + RESULTANT_ROWS, n + 1, |r, c| {

@@ -32,12 +32,22 @@
 //! committed state; η is part of the state a restored simulation needs to continue
 //! bitwise.
 //!
+//! Jacobian refresh (the same section of Hairer & Wanner: recompute the Jacobian when the
+//! simplified iteration diverges): when an update is not smaller than the one before
+//! (θ_k ≥ 1), K_a and C_a are re-formed at the current iterate (exact, dual numbers) and
+//! the iteration continues as Newton's method from there; the refreshed Jacobians stay the
+//! stepper's (they are part of its state). A smooth problem never needs it; where the loads'
+//! derivatives change by orders of magnitude within one step (local flow barely supersonic
+//! behind a shock near detachment, where the piston coefficients grow as (M_SE² − 1)^(−7/2),
+//! issue 11's campaign seed 0x1100000000020d) the frozen-Jacobian iteration stalls, and
+//! the refreshed one converges or reaches the typed out-of-envelope error of the loads.
+//!
 //! A step whose iteration does not converge within the cap is an error and the state is
 //! left as it was.
 
 use super::actuator::{crossing_fraction, Contact, DeadZone};
 use super::aeroelastic::ModalMount;
-use super::aeroelastic::{AeroelasticModel, ModalWorkspace};
+use super::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
 use super::correction::{CorrectionOperators, RESULTANT_ROWS};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
@@ -235,6 +245,8 @@ pub struct ModalNewmark {
     matrix: Vec<f64>,
     step_derivative: Vec<f64>,
     ws: ModalWorkspace<f64>,
+    /// Dual-number workspace of a Jacobian refresh (allocated at the first one).
+    dual_ws: Option<Box<ModalWorkspace<D8>>>,
     next: State,
     /// The state at the start of a step that is split at a contact.
     saved: State,
@@ -284,6 +296,7 @@ impl ModalNewmark {
             matrix: vec![0.0; n * n],
             step_derivative: vec![0.0; n * n],
             ws: model.workspace(),
+            dual_ws: None,
             next: State::zeros(n),
             saved: State::zeros(n),
             residual: vec![0.0; n],
@@ -662,19 +675,18 @@ impl ModalNewmark {
                 return Err(StepError::NonFinite);
             }
             // Error estimate of the updated iterate, η‖δ_k‖ (module docs).
-            let eta = if it == 1 {
+            // (Before any θ of this step, or after a Jacobian refresh, from the last rate.)
+            let theta = rel / previous_rel;
+            let eta = if previous_rel.is_nan() {
                 self.rate.max(f64::EPSILON).powf(0.8)
+            } else if theta < 1.0 {
+                theta / (1.0 - theta)
             } else {
-                let theta = rel / previous_rel;
-                if theta < 1.0 {
-                    theta / (1.0 - theta)
-                } else {
-                    f64::INFINITY
-                }
+                f64::INFINITY
             };
             let tol = self.params.tolerance;
             if eta * rel <= tol || (it > 1 && rel <= tol) || update == 0.0 {
-                if it > 1 && eta.is_finite() {
+                if !previous_rel.is_nan() && eta.is_finite() {
                     self.rate = eta;
                 }
                 // Commit the updated iterate.
@@ -699,6 +711,24 @@ impl ModalNewmark {
                 });
             }
             previous_rel = rel;
+            if theta >= 1.0 {
+                if let Some((ka, ca)) = &mut self.jacobians {
+                    // Diverging (θ ≥ 1): Newton from the current iterate (module docs).
+                    let next = &mut self.next;
+                    for i in 0..n {
+                        (next.u[i], next.v[i]) =
+                            kinematics(dt, state.u[i], state.v[i], state.a[i], next.a[i]);
+                    }
+                    let ws = self
+                        .dual_ws
+                        .get_or_insert_with(|| Box::new(model.workspace::<D8>()));
+                    model
+                        .jacobians(fs, &next.u, &next.v, ws, true, ka, ca)
+                        .map_err(StepError::Aerodynamics)?;
+                    self.form(dt, split);
+                    previous_rel = f64::NAN;
+                }
+            }
         }
         Err(StepError::NotConverged {
             iterations: 0,

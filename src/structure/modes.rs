@@ -8,8 +8,17 @@
 //! ([`super::lanczos`]) with one sparse Cholesky factorisation of K + σ M
 //! ([`super::sparse`]): O(nnz(L)) per iteration, no dense decomposition of the full
 //! matrices. σ = 0 except for the singular in-gap stiffness of the spindle (the reference of
-//! [`NormalModes::basis_error`]). Every eigenvector is checked by its residual
-//! ‖K φ − ω² M φ‖ / ‖K φ‖ (with K + σ M and ω² + σ where shifted).
+//! [`NormalModes::basis_error`]). Every returned eigenvector is checked by the relative
+//! residual of the shift-invert problem it was computed from, A = K + σ M (with the
+//! actuator spring in contact), ρ = ‖φ − (ω² + σ) A⁻¹ M φ‖_M / ‖φ‖_M (‖x‖_M² = xᵀ M x),
+//! which bounds the relative error of ω² + σ: for symmetric A, M and ‖φ‖_M = 1, the pencil
+//! has an eigenvalue within ρ/(ω² + σ) of 1/(ω² + σ) (Parlett, *The Symmetric Eigenvalue
+//! Problem*, Thm. 4-5-1). The force residual ‖A φ − (ω² + σ) M φ‖ / ‖A φ‖ is not used:
+//! computing A φ cancels the stiff, light rotational DOF of thin plates, which leaves a
+//! round-off floor of order ε ω_max²/ω² (ω_max of the whole mesh; on a 0.3 mm plate with
+//! 2 mm bevels 6e−6 for modes accurate to 1e−14, issue 11's campaign, seed
+//! 0x1100000000013b), and for the near-rigid pitch mode of a soft actuator it would be lost
+//! in the rounding of K φ.
 //!
 //! **Which modes.** Clamped: the lowest n of (K, M). Spindle: the basis must carry the
 //! fin's response to the actuator command δ and, with free-play, both the contact state and
@@ -41,23 +50,20 @@
 //! when it lies ahead.
 
 use super::assembly::StructuralModel;
-use super::lanczos::{dot, largest_eigenpairs, norm, LanczosError, LanczosParams};
+use super::lanczos::{dot, largest_eigenpairs, LanczosError, LanczosParams};
 use super::sparse::{FactorError, SpdFactor, SymmetricMatrix};
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::fmt;
 
-/// Largest accepted relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of a returned eigenvector.
-pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-6;
+/// Largest accepted residual ρ = ‖φ − (ω² + σ) A⁻¹ M φ‖_M / ‖φ‖_M of a returned
+/// eigenvector (a bound of the relative error of ω² + σ; Lanczos stops at 1e−12 of it).
+pub const MODE_RESIDUAL_TOLERANCE: f64 = 1e-8;
 
 /// Smallest M-norm of the rigid pitch left after removing its projection on the contact
 /// modes, relative to its own: below it the contact modes already hold the shape to within
 /// rounding, it adds no independent vector, and the basis is the n contact eigenvectors.
 pub const IN_GAP_SHAPE_INDEPENDENCE: f64 = 1e-10;
-
-/// Multiple of ε |K| |φ| (the residual that rounding alone leaves) up to which a spindle
-/// mode passes the residual check when that floor lies above [`MODE_RESIDUAL_TOLERANCE`].
-pub const ROUNDING_FLOOR_FACTOR: f64 = 64.0;
 
 /// What the vectors of a modal basis are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,9 +98,10 @@ pub struct NormalModes {
     pub shapes: Vec<f64>,
     /// DOF count (the pitch DOF included).
     pub dof: usize,
-    /// Relative residual ‖K φ − ω² M φ‖ / ‖K φ‖ of each vector, K the contact stiffness for
-    /// the spindle (≤ [`MODE_RESIDUAL_TOLERANCE`] for eigenvectors; reported, not checked,
-    /// for the Ritz vectors of [`ModalBasis::ContactModesAndInGapShape`]).
+    /// Residual ρ = ‖φ − ω² K⁻¹ M φ‖_M / ‖φ‖_M of each vector (module documentation), K
+    /// the contact stiffness for the spindle (≤ [`MODE_RESIDUAL_TOLERANCE`] for
+    /// eigenvectors; reported, not checked, for the Ritz vectors of
+    /// [`ModalBasis::ContactModesAndInGapShape`]).
     pub residuals: Vec<f64>,
     /// What the vectors are.
     pub basis: ModalBasis,
@@ -331,37 +338,16 @@ impl<'a> StateStiffness<'a> {
         }
     }
 
-    /// Per shape φ, the relative residual that rounding alone leaves for the spindle:
-    /// [`ROUNDING_FLOOR_FACTOR`] ε ‖|K| |φ| + k |φ_θ| e_θ + σ M |φ|‖ / ‖A φ‖ (an error of
-    /// ε |φ| in the stored shape gives K a residual of ε |K| |φ|); 0 for the clamped fin,
-    /// whose check stays the plain relative residual.
-    fn rounding_floors(&self, shapes: &[f64]) -> Vec<f64> {
-        let Some((p, _, k)) = &self.pitch else {
-            return vec![0.0; shapes.len() / self.mass.len().max(1)];
-        };
-        let n = self.mass.len();
-        let mut abs_prod = vec![0.0; n];
-        let mut prod = vec![0.0; n];
-        shapes
-            .chunks_exact(n)
-            .map(|phi| {
-                abs_prod.iter_mut().for_each(|v| *v = 0.0);
-                self.plate.for_each_lower(|r, c, v| {
-                    abs_prod[r] += v.abs() * phi[c].abs();
-                    if r != c {
-                        abs_prod[c] += v.abs() * phi[r].abs();
-                    }
-                });
-                abs_prod[*p] += k * phi[*p].abs();
-                abs_prod
-                    .iter_mut()
-                    .zip(phi)
-                    .zip(self.mass)
-                    .for_each(|((a, x), m)| *a += self.shift * m * x.abs());
-                self.apply(phi, &mut prod);
-                ROUNDING_FLOOR_FACTOR * f64::EPSILON * norm(&abs_prod) / norm(&prod)
-            })
-            .collect()
+    /// The same state with the shift raised by `extra` (A + extra M).
+    fn shifted(&self, extra: f64) -> StateStiffness<'a> {
+        let sm: Vec<f64> = self.mass.iter().map(|m| extra * m).collect();
+        StateStiffness {
+            assembled: Cow::Owned(self.assembled.plus_diagonal(&sm)),
+            plate: self.plate,
+            mass: self.mass,
+            pitch: self.pitch.clone(),
+            shift: self.shift + extra,
+        }
     }
 
     /// y = A x (module docs of the type).
@@ -387,6 +373,90 @@ impl<'a> StateStiffness<'a> {
 /// The lowest `count` eigenpairs of (K + σ M) φ = (ω² + σ) M φ for one actuator state,
 /// mass-normalised, residual-checked, not yet sign-normalised.
 fn lowest_modes(a: &StateStiffness, count: usize) -> Result<Eigen, ModesError> {
+    lowest_modes_and_factor(a, count).map(|(eigen, _, _)| eigen)
+}
+
+/// [`lowest_modes`] and the factorisation of A they were computed with, with the shifted
+/// stiffness when the solution needed a shift (`Some`).
+///
+/// A near-singular A (an actuator so soft that its rigid pitch frequency is many orders of
+/// magnitude below the elastic ones, or the in-gap state shifted by that tiny frequency)
+/// amplifies the rounding of every solve along the near-null vector by the condition
+/// number, and the residuals of the elastic modes then stall above the tolerance however
+/// well Lanczos converged. The solution is then repeated once with A + σ' M, σ' the
+/// second-lowest ω² + σ the first solution found (the lowest elastic one beside the
+/// near-null vector, well determined even there; the only one when one mode is wanted):
+/// the condition of A + σ' M is that of the elastic part, the ordering of the eigenvalues
+/// is unchanged, and the residuals are those of that shifted
+/// problem (Ericsson & Ruhe, Math. Comp. 35 (1980): the spectral transformation about a
+/// shift).
+fn lowest_modes_and_factor<'a>(
+    a: &StateStiffness<'a>,
+    count: usize,
+) -> Result<(Eigen, SpdFactor, Option<StateStiffness<'a>>), ModesError> {
+    match solve_and_check(a, count)? {
+        Ok((eigen, factor)) => Ok((eigen, factor, None)),
+        Err(first) => {
+            let mut estimates: Vec<f64> = first.omega.iter().map(|w| w * w + a.shift).collect();
+            estimates.sort_by(f64::total_cmp);
+            let sigma = estimates[1.min(estimates.len() - 1)];
+            let shifted = a.shifted(sigma);
+            match solve_and_check(&shifted, count)? {
+                Ok((mut eigen, factor)) => {
+                    near_null_frequencies(a, sigma, &mut eigen);
+                    Ok((eigen, factor, Some(shifted)))
+                }
+                Err(second) => Err(residual_error(&second.residuals)),
+            }
+        }
+    }
+}
+
+/// Below the extra shift σ' of [`lowest_modes_and_factor`] (the near-null vector) the
+/// shifted solution's ω² = 1/μ − σ' carries an absolute error of its convergence tolerance
+/// times σ', which can be all of a tiny rigid-pitch ω². There the Rayleigh quotient of the
+/// unshifted A, ω² = φᵀ A φ / φᵀ M φ − σ, is used instead: A φ = K (φ − φ_θ r) + k φ_θ e_θ
+/// ([`StateStiffness::apply`]) applies K only to the small elastic part of a near-rigid φ,
+/// so its rounding is that small part's, and the quotient is second-order in the error of
+/// φ.
+fn near_null_frequencies(a: &StateStiffness, sigma: f64, eigen: &mut Eigen) {
+    let n = a.mass.len();
+    let mut y = vec![0.0; n];
+    for (w, phi) in eigen.omega.iter_mut().zip(eigen.shapes.chunks_exact(n)) {
+        if *w * *w >= sigma {
+            continue;
+        }
+        a.apply(phi, &mut y);
+        let (mut pay, mut p2) = (0.0, 0.0);
+        for ((p, y), m) in phi.iter().zip(&y).zip(a.mass) {
+            pay += p * y;
+            p2 += p * p * m;
+        }
+        *w = (pay / p2 - a.shift).max(0.0).sqrt();
+    }
+}
+
+/// The first mode whose residual exceeds [`MODE_RESIDUAL_TOLERANCE`] (or is NaN).
+fn residual_error(residuals: &[f64]) -> ModesError {
+    let (mode, &residual) = residuals
+        .iter()
+        .enumerate()
+        .find(|(_, r)| r.is_nan() || **r > MODE_RESIDUAL_TOLERANCE)
+        .unwrap_or((0, &f64::NAN));
+    ModesError::Residual {
+        mode,
+        residual,
+        tolerance: MODE_RESIDUAL_TOLERANCE,
+    }
+}
+
+/// One shift-invert solution of A, polished: `Ok` when every residual is within
+/// [`MODE_RESIDUAL_TOLERANCE`], else the eigenpairs it reached (`Err`).
+#[allow(clippy::type_complexity)]
+fn solve_and_check(
+    a: &StateStiffness,
+    count: usize,
+) -> Result<Result<(Eigen, SpdFactor), Eigen>, ModesError> {
     let (mass, shift) = (a.mass, a.shift);
     let n = mass.len();
     let mut factor = SpdFactor::new(&a.assembled).map_err(ModesError::Factor)?;
@@ -409,39 +479,31 @@ fn lowest_modes(a: &StateStiffness, count: usize) -> Result<Eigen, ModesError> {
         .iter()
         .map(|m| (1.0 / m - shift).max(0.0).sqrt())
         .collect();
-    let mut residuals = residuals_of(a, &omega, &shapes);
-    let floors = a.rounding_floors(&shapes);
-    let accepted = |residuals: &[f64]| {
-        residuals
-            .iter()
-            .zip(&floors)
-            .all(|(&r, &f)| r <= MODE_RESIDUAL_TOLERANCE.max(f))
-    };
-    // The Ritz vectors of A⁻¹ converge in the energy of A⁻¹; the residual in K weighs the
-    // stiff, light rotational DOF near the thin edges heavily. Subspace-iteration sweeps
-    // (Bathe, *Finite Element Procedures*, §11.6) damp those components by ω²/ω_high².
+    let mut residuals = residuals_of(a, &mut factor, &omega, &shapes);
+    // Lanczos' own test is this residual in its basis; should the explicit one fail (loss
+    // of orthogonality), subspace-iteration sweeps (Bathe, *Finite Element Procedures*,
+    // §11.6) reduce it by about (ω_k² + σ)/(ω_(k+1)² + σ) each.
     for _ in 0..MAX_POLISH_SWEEPS {
-        if accepted(&residuals) {
+        if residuals.iter().all(|&r| r <= MODE_RESIDUAL_TOLERANCE) {
             break;
         }
         polish(a, &mut factor, &mut shapes, &mut omega);
-        residuals = residuals_of(a, &omega, &shapes);
+        residuals = residuals_of(a, &mut factor, &omega, &shapes);
     }
-    for (k, (&residual, &floor)) in residuals.iter().zip(&floors).enumerate() {
-        let tolerance = MODE_RESIDUAL_TOLERANCE.max(floor);
-        if residual.is_nan() || residual > tolerance {
-            return Err(ModesError::Residual {
-                mode: k,
-                residual,
-                tolerance,
-            });
-        }
-    }
-    Ok(Eigen {
+    let eigen = Eigen {
         omega,
         shapes,
         residuals,
-    })
+    };
+    if eigen
+        .residuals
+        .iter()
+        .all(|&r| r <= MODE_RESIDUAL_TOLERANCE)
+    {
+        Ok(Ok((eigen, factor)))
+    } else {
+        Ok(Err(eigen))
+    }
 }
 
 /// The spindle basis of module docs: the lowest `count − 1` modes of (K_contact, M), the
@@ -455,11 +517,14 @@ fn contact_modes_and_rigid_pitch(
     let mass = kc.mass;
     let n = mass.len();
     let mut r = rigid_pitch.to_vec();
-    let mut basis = if count > 1 {
-        lowest_modes(kc, count - 1)?.shapes
+    let (mut basis, mut factor, shifted) = if count > 1 {
+        let (eigen, factor, shifted) = lowest_modes_and_factor(kc, count - 1)?;
+        (eigen.shapes, factor, shifted)
     } else {
-        Vec::with_capacity(n)
+        let factor = SpdFactor::new(&kc.assembled).map_err(ModesError::Factor)?;
+        (Vec::with_capacity(n), factor, None)
     };
+    let kc = shifted.as_ref().unwrap_or(kc);
     let m_norm = |v: &[f64]| {
         v.iter()
             .zip(mass)
@@ -487,10 +552,14 @@ fn contact_modes_and_rigid_pitch(
     basis.extend(r.iter().map(|v| v * scale));
     let mut shapes = vec![0.0; n * count];
     let mut omega = vec![0.0; count];
-    if rayleigh_ritz(kc, &basis, &mut shapes, &mut omega).is_none() {
+    let mut ay = vec![0.0; basis.len()];
+    for (col, out) in basis.chunks_exact(n).zip(ay.chunks_exact_mut(n)) {
+        kc.apply(col, out);
+    }
+    if rayleigh_ritz(kc, &basis, &ay, &mut shapes, &mut omega).is_none() {
         return Ok(None);
     }
-    let residuals = residuals_of(kc, &omega, &shapes);
+    let residuals = residuals_of(kc, &mut factor, &omega, &shapes);
     Ok(Some(Eigen {
         omega,
         shapes,
@@ -498,45 +567,64 @@ fn contact_modes_and_rigid_pitch(
     }))
 }
 
-/// Relative residuals ‖A φ − (ω² + σ) M φ‖ / ‖A φ‖ of each mode, A = K + σ M.
-fn residuals_of(a: &StateStiffness, omega: &[f64], shapes: &[f64]) -> Vec<f64> {
+/// Residuals ρ = ‖φ − (ω² + σ) A⁻¹ M φ‖_M / ‖φ‖_M of each mode (module documentation),
+/// with `factor` the factorisation of A.
+fn residuals_of(
+    a: &StateStiffness,
+    factor: &mut SpdFactor,
+    omega: &[f64],
+    shapes: &[f64],
+) -> Vec<f64> {
     let (mass, shift) = (a.mass, a.shift);
     let n = mass.len();
-    let mut kphi = vec![0.0; n];
+    let mut y = vec![0.0; n];
     omega
         .iter()
         .zip(shapes.chunks_exact(n))
         .map(|(w, phi)| {
-            a.apply(phi, &mut kphi);
-            let knorm = norm(&kphi);
-            let w2 = w * w + shift;
-            kphi.iter_mut()
+            y.iter_mut()
                 .zip(phi)
                 .zip(mass)
-                .for_each(|((r, p), m)| *r -= w2 * m * p);
-            norm(&kphi) / knorm
+                .for_each(|((y, p), m)| *y = p * m);
+            factor.solve_in_place(&mut y);
+            let w2 = w * w + shift;
+            let (mut r2, mut p2) = (0.0, 0.0);
+            for ((p, y), m) in phi.iter().zip(&y).zip(mass) {
+                r2 += (p - w2 * y).powi(2) * m;
+                p2 += p * p * m;
+            }
+            (r2 / p2).sqrt()
         })
         .collect()
 }
 
-/// One subspace-iteration sweep: Y = A⁻¹ M Φ, then the Rayleigh–Ritz solution in span(Y).
+/// One subspace-iteration sweep: Y = A⁻¹ M Φ, then the Rayleigh–Ritz solution in span(Y)
+/// with Yᵀ A Y formed as Yᵀ (M Φ) (A Y = M Φ; Bathe's form), never by a product with A,
+/// whose cancellation on thin plates would cost the frequencies their accuracy (1e−7
+/// instead of 1e−14 on the plate of the module documentation).
 fn polish(a: &StateStiffness, factor: &mut SpdFactor, shapes: &mut [f64], omega: &mut [f64]) {
     let n = a.mass.len();
-    let mut y = shapes.to_vec();
-    for col in y.chunks_exact_mut(n) {
+    let mut ay = shapes.to_vec();
+    for col in ay.chunks_exact_mut(n) {
         col.iter_mut().zip(a.mass).for_each(|(v, m)| *v *= m);
+    }
+    let mut y = ay.clone();
+    for col in y.chunks_exact_mut(n) {
         factor.solve_in_place(col);
     }
-    // A failed Cholesky of Yᵀ M Y (Y rank-deficient) leaves the shapes as they were.
-    let _ = rayleigh_ritz(a, &y, shapes, omega);
+    // A failed Cholesky of Yᵀ M Y (Y rank-deficient) leaves the shapes as they were: the
+    // residual check that follows then reports them.
+    let _ = rayleigh_ritz(a, &y, &ay, shapes, omega);
 }
 
-/// Rayleigh–Ritz in span(Y) (Bathe §10.3.2): (Yᵀ A Y) s = (ω² + σ) (Yᵀ M Y) s, A = K + σ M;
-/// writes Φ = Y S, mass-normalised, ω ascending, into `shapes` and `omega` (as many as Y
-/// has columns). `None` (and nothing written) when Yᵀ M Y is not positive definite.
+/// Rayleigh–Ritz in span(Y) (Bathe §10.3.2): (Yᵀ A Y) s = (ω² + σ) (Yᵀ M Y) s, A = K + σ M,
+/// given `ay` = A Y; writes Φ = Y S, mass-normalised, ω ascending, into `shapes` and
+/// `omega` (as many as Y has columns). `None` (and nothing written) when Yᵀ M Y is not
+/// positive definite.
 fn rayleigh_ritz(
     a: &StateStiffness,
     y: &[f64],
+    ay: &[f64],
     shapes: &mut [f64],
     omega: &mut [f64],
 ) -> Option<()> {
@@ -544,17 +632,13 @@ fn rayleigh_ritz(
     let (mass, shift) = (a.mass, a.shift);
     let n = mass.len();
     let k = omega.len();
-    let mut ky = vec![0.0; n * k];
-    for (col, out) in y.chunks_exact(n).zip(ky.chunks_exact_mut(n)) {
-        a.apply(col, out);
-    }
     let mut kr = DMatrix::<f64>::zeros(k, k);
     let mut mr = DMatrix::<f64>::zeros(k, k);
     for p in 0..k {
         for q in 0..=p {
             let yp = &y[p * n..(p + 1) * n];
             let yq = &y[q * n..(q + 1) * n];
-            let kpq = dot(yp, &ky[q * n..(q + 1) * n]);
+            let kpq = dot(yp, &ay[q * n..(q + 1) * n]);
             let mpq: f64 = yp
                 .iter()
                 .zip(yq)
@@ -672,7 +756,7 @@ mod tests {
     /// mass differs from it by +7.5e−4 on this mesh) and of the lumped mass. The elastic
     /// coupling lowers it in proportion to 1/E: checked with E × 100 and E × 1000. The pitch
     /// DOF carries the mode (|p| √(I_h + I_s) ≈ 1), and its residual check passes at the
-    /// rounding floor (the residual of a near-rigid shape is ~ε |K| |φ| / ‖K φ‖).
+    /// (the shift-invert residual has no rounding floor for a near-rigid shape).
     #[test]
     fn soft_actuator_gives_the_rigid_pitch_frequency() {
         for (stiffening, spindle_inertia, tolerance) in [
@@ -794,7 +878,6 @@ mod tests {
         let modes = NormalModes::new(&model, 6).unwrap();
         assert_eq!(modes.basis, ModalBasis::Eigenvectors);
         let gap = modes.in_gap_frequencies_hz();
-        eprintln!("in-gap {gap:?}");
         assert!(gap[0] < 1e-4, "{gap:?}");
     }
 
