@@ -12,11 +12,15 @@
 //!   step starts again from that state (`iter_batched`), so the state does not decay
 //!   towards the equilibrium over the benchmark and the sub-iteration count stays
 //!   representative.
-//! * the modal stepper as the FMU runs it: `Simulation::advance(Δt)` over 1 s of simulated
-//!   time from the same two disturbances (≈ 7 600 steps), the target (≤ 1 s;
+//! * the modal stepper as the FMU runs it, with the default (lifting-surface-corrected)
+//!   loads: `Simulation::advance(Δt)` over 1 s of simulated time from ẋ₂ = 1e−2 and
+//!   0.3 1/s (≈ 7 600 steps), the target (≤ 1 s;
 //!   stretch ≤ 0.2 s).
 //! * one linearised (LTI, exact discretisation) step.
-//! * one complete flutter search with `FlutterParams::default()`.
+//! * one complete flutter search with `FlutterParams::default()` (strips), the
+//!   lifting-surface correction's build at one Mach number, and the search with it;
+//! * 0.1 s of a spindle-mounted fin's free-play limit cycle (k_θ = 800 N·m/rad,
+//!   g = 0.005 rad, 53.6 kPa, α = 0), steps split at the contacts.
 //!
 //! Every benchmark runs twice: `wall/…` measures wall-clock time (criterion's default),
 //! `cpu/…` the CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`). On a
@@ -28,6 +32,7 @@
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
+use aerofin::coupling::correction::ModalCorrection;
 use aerofin::coupling::equilibrium::{full_equilibrium, EquilibriumParams};
 use aerofin::coupling::lti::LtiStepper;
 use aerofin::coupling::newmark::{
@@ -35,6 +40,7 @@ use aerofin::coupling::newmark::{
 };
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
 use aerofin::coupling::stability::{linearise, FlutterAnalysis, FlutterParams};
+use aerofin::geometry::fin::{Mount, MountKind};
 use aerofin::geometry::Fin;
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
@@ -261,7 +267,10 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let mut group = c.benchmark_group(format!("{clock}/simulated second"));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
-    for v0 in [1e-2, V0] {
+    // With the default (corrected) loads ẋ₂ = 1 1/s takes the leading edge past the
+    // shock-expansion envelope within 15 ms at 100 kPa; 0.3 1/s is a developed oscillation
+    // (26 mm at the tip) that stays inside.
+    for v0 in [1e-2, 0.3] {
         let settings = SimulationSettings {
             initial_modal_velocity: v0,
             perturb_mode: 2,
@@ -305,6 +314,72 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
             )
         })
     });
+    // The lifting-surface correction: built once per Mach number (the FMU rebuilds it when
+    // Mach moves by more than its tolerance), and the search with its lag states.
+    group.bench_function(
+        "lifting-surface correction build M 2.51 (24 boxes, 2 lags)",
+        |b| {
+            b.iter(|| {
+                black_box(ModalCorrection::for_model(&model, MACH, None).expect("correction"))
+            })
+        },
+    );
+    let correction = ModalCorrection::for_model(&model, MACH, None).expect("correction");
+    group.bench_function("flutter search M 2.51 α 0.5° with the correction", |b| {
+        b.iter(|| {
+            black_box(
+                FlutterAnalysis::new(&model, MACH, alpha(), FlutterParams::default())
+                    .with_correction(correction.as_ref())
+                    .run()
+                    .expect("flutter"),
+            )
+        })
+    });
+    group.finish();
+
+    // A spindle-mounted fin with free-play (k_θ = 800 N·m/rad, g = 0.005 rad) in its limit
+    // cycle at 53.6 kPa: 0.1 s of simulated time, every step split at the contacts.
+    let mut def = *fin.definition();
+    def.mount = Mount {
+        kind: MountKind::Spindle,
+        hinge_stiffness: Some(800.0),
+        freeplay: Some(0.005),
+        ..Mount::default()
+    };
+    let spindle = Fin::new(def).expect("spindle fin");
+    let settings = SimulationSettings {
+        initial_modal_velocity: 5.0,
+        perturb_mode: 1,
+        ..SimulationSettings::default()
+    };
+    let inputs = Inputs {
+        mach: MACH,
+        q: 53.6e3,
+        alpha: 0.0,
+        delta: 0.0,
+    };
+    let mut start = Simulation::new(&spindle, settings, inputs).expect("simulation");
+    start.advance(0.5).expect("into the limit cycle");
+    let steps = (0.1 / start.dt()).ceil() as usize;
+    let mut group = c.benchmark_group(format!("{clock}/free-play"));
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    group.bench_function(
+        "Simulation::advance(dt) x 0.1 s, spindle, free-play LCO",
+        |b| {
+            b.iter_batched(
+                || start.clone(),
+                |mut sim| {
+                    let h = sim.dt();
+                    for _ in 0..steps {
+                        sim.advance(h).expect("step");
+                    }
+                    black_box(sim.outputs().x[1])
+                },
+                BatchSize::LargeInput,
+            )
+        },
+    );
     group.finish();
 }
 

@@ -5,7 +5,8 @@
     .venv/bin/python -m pytest -q tests/test_examples.py
 
 Runs examples/missile_pitch_loop.py (10 x 22 mesh, 0.5 s; once with an incidence step, once
-with free-play and no command) and examples/envelope_sweep.py
+with free-play and no command), examples/spindle_stiffness_sweep.py (10 x 22, 4 stiffness
+values, strips: the stiff end near the clamped fin) and examples/envelope_sweep.py
 (10 x 22 mesh, a 2 x 2 x 1 grid, Dask with 2 workers and sequential) as subprocesses with a
 timeout; checks exit status 0, that the CSV and PNG files exist and are non-empty, that each
 PNG is larger than 100 x 100 pixels with more than 1 % of its pixels differing from the
@@ -85,6 +86,22 @@ def test_missile_pitch_loop_with_freeplay(tmp_path, fmu):
     out = run(["examples/missile_pitch_loop.py", "--fmu", fmu, "--mesh", "small", "--duration", "0.5",
                "--alpha-cmd", "0", "--freeplay", "0.005", "--plot", str(png)])
     assert "free-play limit cycle" in out and "FAIL" not in out
+    check_png(png)
+
+
+AEROFIN = os.path.join(ROOT, "target", "release", "aerofin")
+
+
+@pytest.mark.skipif(not os.path.exists(AEROFIN), reason="no target/release/aerofin (cargo build --release -p aerofin-cli)")
+def test_spindle_stiffness_sweep(tmp_path):
+    png, sweep = tmp_path / "sweep.png", tmp_path / "sweep.csv"
+    out = run(["examples/spindle_stiffness_sweep.py", "--mesh", "small", "--points", "4", "--aerodynamics", "strip",
+               "--csv", str(sweep), "--plot", str(png)])
+    rows = read_csv(sweep)
+    assert len(rows) == 4
+    clamped = float(out.split("clamped")[-1].split()[1]) * 1e3
+    # the stiffest actuator (ten times the first torsion frequency) approaches the clamped fin
+    assert abs(float(rows[-1]["q_flutter_pa"]) - clamped) < 0.01 * clamped, (rows[-1], clamped)
     check_png(png)
 
 

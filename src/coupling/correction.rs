@@ -56,14 +56,26 @@ pub const FIT_SAMPLES: usize = 8;
 /// bounded by it.
 const COLDEST_STANDARD_TEMPERATURE: f64 = 186.87;
 
-/// The reduced frequency range covered: 1.5 × the highest natural frequency at the lowest
-/// free-stream speed M a(T_min), T_min the static temperature if given, else the coldest of
-/// the standard atmosphere.
+/// The reduced frequency range covered: 1.5 × the highest natural frequency (on a spindle
+/// the highest but the rigid-pitch vector's) at the lowest free-stream speed M a(T_min),
+/// T_min the static temperature if given, else the coldest of the standard atmosphere.
 fn highest_reduced_frequency(model: &AeroelasticModel, mach: f64, t_min: Option<f64>) -> f64 {
     use crate::aerodynamics::gas::free_stream::{GAMMA, GAS_CONSTANT};
     let t = t_min.unwrap_or(COLDEST_STANDARD_TEMPERATURE);
     let u_min = mach * (GAMMA * GAS_CONSTANT * t).sqrt();
-    let w_max = model.omega().iter().copied().fold(0.0, f64::max);
+    let mut omega = model.omega().to_vec();
+    omega.sort_by(f64::total_cmp);
+    // On a spindle the highest vector of the basis carries the rigid pitch and its own
+    // frequency is not a mode of the fin (docs/mount.md: retain one mode more): for a stiff
+    // actuator it is far above the others (6 kHz against 0.8 kHz on the ATM wing at
+    // 10⁶ N·m/rad), and a fit stretched to it loses its accuracy at the flutter frequency
+    // (q_F −1.8 % against the clamped limit with 2 lags). The fit covers the others.
+    let covered = if model.mount.is_some() && omega.len() > 1 {
+        omega.len() - 1
+    } else {
+        omega.len()
+    };
+    let w_max = omega[covered - 1];
     1.5 * w_max * reference_semichord(model) / u_min
 }
 

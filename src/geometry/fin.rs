@@ -1025,6 +1025,9 @@ mod tests {
         let plate =
             Fin::from_json(include_str!("../../examples/fins/magnesium_plate.json")).unwrap();
         assert_eq!(plate.definition().mesh.spanwise, 40);
+        let spindle = Fin::from_json(include_str!("../../examples/fins/atm_spindle.json")).unwrap();
+        assert_eq!(spindle.definition().mount.kind, MountKind::Spindle);
+        assert_eq!(spindle.definition().mount.freeplay, Some(0.005));
         let defaults = serde_json::to_value(FinDefinition::default()).unwrap();
         let mut keys = 0;
         for (group, value) in defaults.as_object().unwrap() {
