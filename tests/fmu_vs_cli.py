@@ -10,7 +10,7 @@ values for the parameters (the flight condition, the fin, the solver's Δt):
 
 (a) the FMU's outputs at t = 0 (static equilibrium, solver.start_at_equilibrium = true)
     equal `aerofin steady --json` at the same condition to <= 1e-12 relative (CN, CA, CM,
-    CL, CD, CH, hinge_moment, tip deflections, twist, x); the same for the rigid start
+    CL, CD, CH, hinge_moment, tip deflections, twist, x); the same for the rigid start (strips)
     (solver.start_at_equilibrium = false) against `aerofin steady --rigid`;
 (b) FMPy `simulate_fmu` for 0.5 s with an output interval of 5 internal steps equals
     `aerofin simulate` at the same Δt and output interval to <= 1e-9 relative (each column
@@ -131,9 +131,14 @@ r0 = fmpy.simulate_fmu(FMU, stop_time=INTERVAL, output_interval=INTERVAL, start_
                        output=LOADS + TIP + xs)
 steady = json.loads(cli("steady", *cond, "--json"))
 a_eq = steady_vs_t0(r0, steady, "static equilibrium (CN, CA, CM, CL, CD, CH, hinge_moment, tip, x)")
+# Strips here: released from rest away from its equilibrium the fin accelerates, and with
+# the lifting-surface correction the FMU's loads at t = 0 include the correction's
+# added-mass term A2 xddot(0) (5.8e-5 of the hinge moment at this condition), which the
+# static loads of `steady --rigid` do not have.
 r0r = fmpy.simulate_fmu(FMU, stop_time=INTERVAL, output_interval=INTERVAL,
-                        start_values={**params, "solver.start_at_equilibrium": False}, output=LOADS + TIP + xs)
-rigid = json.loads(cli("steady", *cond, "--rigid", "--json"))
+                        start_values={**params, "solver.start_at_equilibrium": False, "solver.aerodynamics": 2},
+                        output=LOADS + TIP + xs)
+rigid = json.loads(cli("steady", *cond, "--rigid", "--aerodynamics", "strip", "--json"))
 a_rigid = steady_vs_t0(r0r, rigid, "rigid start vs aerofin steady --rigid")
 default_steady = json.loads(cli("steady", "--mach", repr(MACH), "--q", repr(Q), "--alpha", repr(ALPHA_DEG), "--json"))
 d = max(rel(r0[k][0], default_steady[k]) for k in LOADS)
