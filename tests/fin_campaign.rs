@@ -116,7 +116,7 @@ fn long_campaign() {
 
 /// The regression seeds outside the bounded campaign's range (which runs the others): every
 /// one found during the fixes or whose defect was not the eigenvalue iteration's, and every
-/// tenth of those (1 594 of the 1 806: the QR iteration without exceptional shifts of
+/// tenth of those (1 594 of the 1 823: the QR iteration without exceptional shifts of
 /// issue 11).
 #[test]
 fn regression_seeds_sample() {
@@ -139,7 +139,7 @@ fn regression_seeds_sample() {
 }
 
 #[test]
-#[ignore = "1 806 samples, about 10 minutes on two cores"]
+#[ignore = "1 823 samples, about 10 minutes on two cores"]
 fn regression_seeds_all() {
     let seeds: Vec<u64> = regression_seeds().into_iter().map(|(s, _)| s).collect();
     campaign("regression seeds (all)", &seeds);

@@ -292,11 +292,12 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, EigenError> {
         .eigen()
         .map_err(|_| EigenError::NoConvergence { size: n })?;
     let (s, u) = (evd.S(), evd.U());
-    let values: Vec<Complex<f64>> = (0..n).map(|k| s[k]).collect();
+    let mut values: Vec<Complex<f64>> = (0..n).map(|k| s[k]).collect();
     let norm_b = b.norm();
     let mut u = DMatrix::from_fn(n, n, |i, k| u[(i, k)]);
     let mut residuals = Vec::with_capacity(n);
-    for (k, &lambda) in values.iter().enumerate() {
+    for (k, value) in values.iter_mut().enumerate() {
+        let lambda = *value;
         let mut residual = relative_residual(&b, norm_b, lambda, u.column(k).as_slice());
         if residual.is_nan() || residual > tolerance {
             if let Some((v, r)) = inverse_iteration(&b, norm_b, lambda, u.column(k).as_slice()) {
@@ -304,6 +305,28 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, EigenError> {
                     u.set_column(k, &v);
                     residual = r;
                 }
+            }
+        }
+        if residual.is_nan() || residual > tolerance {
+            // The Rayleigh quotient λ' = u* B u / u* u minimises ‖B u − λ u‖ over λ for the
+            // vector: where the QR value is a few ε|λ| off (a close pair), it restores the
+            // pair's backward error.
+            let v = u.column(k);
+            let mut num = Complex::new(0.0, 0.0);
+            let mut den = 0.0;
+            for i in 0..n {
+                let mut bu = Complex::new(0.0, 0.0);
+                for j in 0..n {
+                    bu += v[j] * b[(i, j)];
+                }
+                num += v[i].conj() * bu;
+                den += v[i].norm_sqr();
+            }
+            let rayleigh = num / den;
+            let r = relative_residual(&b, norm_b, rayleigh, v.as_slice());
+            if r < residual {
+                *value = rayleigh;
+                residual = r;
             }
         }
         if residual.is_nan() || residual > tolerance {

@@ -240,13 +240,20 @@ impl<'a> LcoSolver<'a> {
         let mut previous: Option<(f64, f64)> = None;
         for i in 0..p.samples {
             let s = lo + (hi - lo) * i as f64 / (p.samples - 1) as f64;
-            let sigma = self.growth(q, amplitude(s))?;
+            let Some(sigma) = outside_validity(self.growth(q, amplitude(s)))? else {
+                // no growth rate at this amplitude: no zero is bracketed across it
+                previous = None;
+                continue;
+            };
             if let Some((s0, sigma0)) = previous {
                 if (sigma0 > 0.0) != (sigma > 0.0) {
                     let (mut a, mut b) = (s0, s);
                     for _ in 0..p.refinements {
                         let m = 0.5 * (a + b);
-                        if (self.growth(q, amplitude(m))? > 0.0) == (sigma0 > 0.0) {
+                        let Some(sigma_m) = outside_validity(self.growth(q, amplitude(m)))? else {
+                            break;
+                        };
+                        if (sigma_m > 0.0) == (sigma0 > 0.0) {
                             a = m;
                         } else {
                             b = m;
@@ -262,6 +269,32 @@ impl<'a> LcoSolver<'a> {
             previous = Some((s, sigma));
         }
         Ok(cycles)
+    }
+}
+
+/// The growth rate, or None where the linear system with k_eff(A) has no valid static
+/// equilibrium: near A = g the effective spring k_eff → 0 cannot hold a static hinge
+/// moment, the equilibrium with it turns the fin until the shock detaches or the flow
+/// behind it is subsonic (or the aeroelastic stiffness is singular). The describing
+/// function's zero-bias linearisation does not describe those amplitudes (the fin rests
+/// against a stop there), so they are skipped rather than failing the analysis; any other
+/// error is returned.
+fn outside_validity(growth: Result<f64, LcoError>) -> Result<Option<f64>, LcoError> {
+    use super::equilibrium::EquilibriumError;
+    match growth {
+        Ok(sigma) => Ok(Some(sigma)),
+        Err(LcoError::Stability {
+            error:
+                StabilityError::Equilibrium {
+                    error:
+                        EquilibriumError::Aerodynamics(_)
+                        | EquilibriumError::Divergence { .. }
+                        | EquilibriumError::SingularJacobian { .. },
+                    ..
+                },
+            ..
+        }) => Ok(None),
+        Err(e) => Err(e),
     }
 }
 

@@ -858,16 +858,10 @@ impl Simulation {
                 // From the undeformed fin, so the result is a function of the inputs
                 // alone, whatever the state or the history of reads.
                 let ops = self.operators();
-                // The linear system of the flutter search: the mount's k_θ as a linear
-                // spring (FlutterParams::actuator_stiffness); free-play is the LCO's.
-                let terms = ModalTerms {
-                    actuator_stiffness: self.model.mount.as_ref().map(|m| m.actuator.stiffness),
-                    ..self.terms(ops.as_ref())
-                };
                 let lin = linearise(
                     &self.model,
                     &self.fs,
-                    terms,
+                    self.terms(ops.as_ref()),
                     &vec![0.0; self.model.mode_count()],
                     self.settings.structural_damping,
                     EquilibriumParams::default(),

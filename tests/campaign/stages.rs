@@ -195,7 +195,10 @@ fn flutter_stage(s: &Sample, model: &AeroelasticModel) -> Staged<FlutterResult> 
         Err(e) => (outcome::stability(&e), None, e.to_string()),
         Ok(r) => {
             let class = outcome::flutter_result(&r);
-            let tolerance = RESIDUAL_THRESHOLD * (2 * model.mode_count()) as f64 * f64::EPSILON;
+            // the bound of the largest state matrix solved: 2n, plus n per lag root
+            let lags = correction.as_ref().map_or(0, |c| c.lag_count());
+            let size = (2 + lags) * model.mode_count();
+            let tolerance = RESIDUAL_THRESHOLD * size as f64 * f64::EPSILON;
             if r.sweep.iter().any(|p| p.q != 0.0 && p.q < r.q_lowest) {
                 return (
                     Class::Defect(Defect::FlutterSearchRange),
