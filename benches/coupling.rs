@@ -282,21 +282,11 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
             "1 s of simulated time = {steps} steps of {:.4e} s",
             start.dt()
         );
-        group.bench_function(
+        bench_advance(
+            &mut group,
             format!("Simulation::advance(dt) x 1 s, modal, 100 kPa, xdot2(0) = {v0}"),
-            |b| {
-                b.iter_batched(
-                    || start.clone(),
-                    |mut sim| {
-                        let h = sim.dt();
-                        for _ in 0..steps {
-                            sim.advance(h).expect("step");
-                        }
-                        black_box(sim.outputs().x[1])
-                    },
-                    BatchSize::LargeInput,
-                )
-            },
+            &start,
+            steps,
         );
     }
     group.finish();
@@ -364,23 +354,35 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
     let mut group = c.benchmark_group(format!("{clock}/free-play"));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
-    group.bench_function(
-        "Simulation::advance(dt) x 0.1 s, spindle, free-play LCO",
-        |b| {
-            b.iter_batched(
-                || start.clone(),
-                |mut sim| {
-                    let h = sim.dt();
-                    for _ in 0..steps {
-                        sim.advance(h).expect("step");
-                    }
-                    black_box(sim.outputs().x[1])
-                },
-                BatchSize::LargeInput,
-            )
-        },
+    bench_advance(
+        &mut group,
+        "Simulation::advance(dt) x 0.1 s, spindle, free-play LCO".into(),
+        &start,
+        steps,
     );
     group.finish();
+}
+
+/// Times `steps` calls of `Simulation::advance(dt)`, each sample from a copy of `start`.
+fn bench_advance<M: Measurement>(
+    group: &mut criterion::BenchmarkGroup<'_, M>,
+    name: String,
+    start: &Simulation,
+    steps: usize,
+) {
+    group.bench_function(name, |b| {
+        b.iter_batched(
+            || start.clone(),
+            |mut sim| {
+                let h = sim.dt();
+                for _ in 0..steps {
+                    sim.advance(h).expect("step");
+                }
+                black_box(sim.outputs().x[1])
+            },
+            BatchSize::LargeInput,
+        )
+    });
 }
 
 criterion_group!(wall_clock, wall);

@@ -53,6 +53,17 @@ use std::fmt;
 /// threshold of LAPACK's eigenvalue test programs, e.g. `dchkhs`/`dget22`).
 pub const RESIDUAL_THRESHOLD: f64 = 30.0;
 
+/// B u for a complex vector u.
+fn times(b: &DMatrix<f64>, u: &[Complex<f64>]) -> Vec<Complex<f64>> {
+    (0..b.nrows())
+        .map(|i| {
+            u.iter()
+                .enumerate()
+                .fold(Complex::new(0.0, 0.0), |bu, (j, uj)| bu + uj * b[(i, j)])
+        })
+        .collect()
+}
+
 /// ρ = ‖B u − λ u‖₂ / (‖B‖_F ‖u‖₂) (module documentation, step 4).
 fn relative_residual(
     b: &DMatrix<f64>,
@@ -60,15 +71,10 @@ fn relative_residual(
     lambda: Complex<f64>,
     u: &[Complex<f64>],
 ) -> f64 {
-    let n = b.nrows();
     let (mut r2, mut u2) = (0.0, 0.0);
-    for i in 0..n {
-        let mut bu = Complex::new(0.0, 0.0);
-        for (j, uj) in u.iter().enumerate() {
-            bu += uj * b[(i, j)];
-        }
-        r2 += (bu - lambda * u[i]).norm_sqr();
-        u2 += u[i].norm_sqr();
+    for (bu, ui) in times(b, u).into_iter().zip(u) {
+        r2 += (bu - lambda * ui).norm_sqr();
+        u2 += ui.norm_sqr();
     }
     if r2 == 0.0 {
         0.0
@@ -312,16 +318,12 @@ pub fn eigen(a: &DMatrix<f64>) -> Result<Eigen, EigenError> {
             // vector: where the QR value is a few ε|λ| off (a close pair), it restores the
             // pair's backward error.
             let v = u.column(k);
-            let mut num = Complex::new(0.0, 0.0);
-            let mut den = 0.0;
-            for i in 0..n {
-                let mut bu = Complex::new(0.0, 0.0);
-                for j in 0..n {
-                    bu += v[j] * b[(i, j)];
-                }
-                num += v[i].conj() * bu;
-                den += v[i].norm_sqr();
-            }
+            let (num, den) = times(&b, v.as_slice())
+                .into_iter()
+                .zip(v.iter())
+                .fold((Complex::new(0.0, 0.0), 0.0), |(num, den), (bu, vi)| {
+                    (num + vi.conj() * bu, den + vi.norm_sqr())
+                });
             let rayleigh = num / den;
             let r = relative_residual(&b, norm_b, rayleigh, v.as_slice());
             if r < residual {
