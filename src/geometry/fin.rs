@@ -83,7 +83,7 @@ pub struct Hinge {
     pub x_root: f64,
 }
 
-/// How the root chord is held (`shared/spec/mount.md`).
+/// How the root chord is held (`docs/mount.md`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MountKind {
@@ -116,7 +116,7 @@ pub struct Mount {
     pub spindle_inertia: Option<f64>,
 }
 
-/// A validated spindle mount with the defaults applied (`shared/spec/mount.md`): the
+/// A validated spindle mount with the defaults applied (`docs/mount.md`): the
 /// actuator moment on the fin is M_act = −k_θ D(θ − δ) − c_θ θ̇, D the dead zone of
 /// half-width g.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -832,7 +832,7 @@ mod tests {
 
     #[test]
     fn mount_json_defaults_errors_and_round_trip() {
-        // The example of shared/spec/fmu.md.
+        // The spindle example of the interface specification (docs/mount.md has its like).
         let fin = Fin::from_json(
             r#"{"hinge": {"x_root": 0.05},
                 "mount": {"kind": "spindle", "hinge_stiffness": 800.0, "hinge_damping": 0.0,

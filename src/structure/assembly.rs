@@ -1,5 +1,5 @@
 //! Assembly of the plate on its root mount: sparse stiffness, lumped mass and the consistent
-//! pressure-to-force operator (physics.md §3, §4.4; `shared/spec/mount.md`).
+//! pressure-to-force operator (physics.md §3, §4.4; `docs/mount.md`).
 //!
 //! **DOF numbering.** The nodes off the root (`j ≥ 1`) carry three DOF each in the order
 //! (w, θ_x, θ_y); node `n` of the mesh owns DOF `3 (n − n_c − 1) + d` ([`Mesh::free_dof`]).

@@ -1,6 +1,6 @@
 //! Normal modes of the fin on its mount: K φ = ω² M φ for the lowest n modes,
 //! mass-normalised (φᵀ M φ = 1), physics.md §3; for the spindle a basis that represents the
-//! actuator's in-gap and contact states (`shared/spec/mount.md`).
+//! actuator's in-gap and contact states (`docs/mount.md`).
 //!
 //! **Eigenvectors.** With the diagonal lumped mass, (K + σ M) φ = (ω² + σ) M φ is the
 //! standard symmetric problem A v = (ω² + σ) v, A = M^−½ (K + σ M) M^−½, v = M^½ φ. Its
