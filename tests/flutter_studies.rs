@@ -312,22 +312,24 @@ fn nonlinear_time_marching_brackets_the_flutter_point() {
 // Flutter boundary against incidence, retained modes and mesh
 // ---------------------------------------------------------------------------------------
 
-/// q_F [Pa] of [`flutter_boundary_against_incidence`] from the solver before issue 11
-/// (nalgebra's real Schur form without balancing, exceptional shifts or residual check), at
-/// commit 59fda14.
-const Q_F_BEFORE_ISSUE_11: [f64; 6] = [
-    121_423.997_323_145_07,
-    121_430.802_682_005_51,
-    121_451.231_642_240_08,
-    121_533.020_438_197_62,
-    121_669.593_857_770_83,
-    122_108.811_413_346_53,
+/// q_F [Pa] of [`flutter_boundary_against_incidence`] with the MITC4 plate element (the
+/// regression reference). At commit 59fda14 these searches matched the solver before
+/// issue 11 (nalgebra's real Schur form without balancing, exceptional shifts or residual
+/// check) to 1e−9, so the root tracking does not depend on the eigen-solver; the MITC4
+/// transverse shear, which replaced one-point shear integration, moved every value by
+/// +2.5e−4 (121 423.997 → 121 454.383 Pa at α 0.01°).
+const Q_F_REFERENCE: [f64; 6] = [
+    121_454.383_058_051_11,
+    121_461.190_900_754_43,
+    121_481.627_445_209_45,
+    121_563.446_331_900_06,
+    121_700.069_992_055_65,
+    122_139.449_666_184_75,
 ];
 
 /// Flutter boundary at M 2.51 for α = 0.01°, 0.5°, 1°, 2°, 3°, 5° (20 × 44, 6 modes), with
 /// the largest residual of every eigenpair each search computed (balanced, relative; each
-/// passed 30 n ε = 8.0e−14) and q_F against the previous eigen-solver's (to 1e−9 relative:
-/// the root tracking does not depend on which solver found the roots).
+/// passed 30 n ε = 8.0e−14) and q_F against [`Q_F_REFERENCE`] (to 1e−9 relative).
 #[test]
 fn flutter_boundary_against_incidence() {
     // The loads the reference values were computed with: strips, and the steady downwash
@@ -344,14 +346,14 @@ fn flutter_boundary_against_incidence() {
     eprintln!("\nFlutter boundary, M {MACH}, 20 × 44, 6 modes");
     eprintln!(
         "{:>7} | {:>9} {:>8} {:>8} {:>9} {:>9} | {:>10} {:>10}",
-        "α [°]", "q_F [kPa]", "f [Hz]", "modes", "ZW [kPa]", "P∞ [Pa]", "max resid", "vs before"
+        "α [°]", "q_F [kPa]", "f [Hz]", "modes", "ZW [kPa]", "P∞ [Pa]", "max resid", "vs ref"
     );
     let mut results = Vec::new();
     for (i, alpha) in [0.01, 0.5, 1.0, 2.0, 3.0, 5.0].into_iter().enumerate() {
         let r = flutter(&model, alpha, FlutterParams::default());
         let q = r.q_flutter.expect("flutter below 200 kPa");
         let (k, j) = r.coupling_modes.unwrap();
-        let change = (q - Q_F_BEFORE_ISSUE_11[i]) / Q_F_BEFORE_ISSUE_11[i];
+        let change = (q - Q_F_REFERENCE[i]) / Q_F_REFERENCE[i];
         eprintln!(
             "{alpha:7.2} | {:9.3} {:8.2} {:>8} {:9.3} {:9.1} | {:10.2e} {:+10.1e}",
             q / 1e3,

@@ -9,7 +9,7 @@ pub const HTML_BODY: &str = r#"<h2>Method</h2>
 missile design</em> (MSc dissertation, University of the Witwatersrand):</p>
 <ul>
 <li>Structure: trapezoidal fin, 4-node Mindlin&ndash;Reissner plate elements
-(bilinear thickness, 2&times;2 bending / 1-point shear integration, &kappa; = 5/6, lumped mass
+(bilinear thickness, 2&times;2 bending, MITC4 assumed transverse shear (Bathe &amp; Dvorkin 1985), &kappa; = 5/6, lumped mass
 with rotary inertia), root clamped (<code>mount.kind</code> = Clamped) or all-movable on a
 spindle about the hinge axis (Spindle: a rigid root rib with one pitch DOF &theta; held by the
 actuator moment &minus;k<sub>&theta;</sub> D(&theta; &minus; &delta;) &minus; c<sub>&theta;</sub> d&theta;/dt,
@@ -30,7 +30,8 @@ Mach box method on the planform (root as a wall), steady and harmonic, Richardso
 the modal correction &Delta;Q = Q<sub>3D</sub> &minus; Q<sub>PT1</sub> (lifting surface minus its
 own strip counterpart) adds tip and root Mach cones, sweep and frequency effects to the
 nonlinear strip loads, in the time domain as a rational function with
-<code>solver.lag_terms</code> lag states per mode; built once per Mach number (rebuilt when
+<code>solver.lag_terms</code> lag states per mode (with lags, no s&#772;&sup2; added-mass term: the
+correction vanishes against piston theory at high frequency); built once per Mach number (rebuilt when
 Mach moves by more than 0.01). On low-aspect-ratio fins at M &le; 2 strips alone over-predict
 the flutter q.</li>
 <li>Time marching: Newmark average acceleration (default &Delta;t = T<sub>min</sub>/&pi;&sup2;),

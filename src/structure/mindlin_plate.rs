@@ -12,10 +12,13 @@
 //! functions N_a = ¼(1 + ξ ξ_a)(1 + η η_a) for geometry, displacements, rotations and
 //! thickness. Stiffness
 //!
-//! K = ∫ (t³/12) B_bᵀ D_b B_b dA  (2 × 2 Gauss)  +  ∫ κ G t B_sᵀ B_s dA  (1-point),
+//! K = ∫ (t³/12) B_bᵀ D_b B_b dA  +  ∫ κ G t B̃_sᵀ B̃_s dA  (both 2 × 2 Gauss),
 //!
-//! D_b = E/(1 − ν²) [[1, ν, 0], [ν, 1, 0], [0, 0, (1 − ν)/2]], G = E/(2(1 + ν)), κ = 5/6: the
-//! selective reduced integration that avoids shear locking. Lumped mass: translational
+//! D_b = E/(1 − ν²) [[1, ν, 0], [ν, 1, 0], [0, 0, (1 − ν)/2]], G = E/(2(1 + ν)), κ = 5/6, with
+//! B̃_s the MITC4 assumed transverse shear strains (Bathe & Dvorkin 1985,
+//! [`PlateElement::shear_stiffness`]): no shear locking and no spurious zero-energy modes
+//! (one-point shear integration, used before, avoids locking too but admits a checkerboard
+//! w "hourglass" that showed up among the retained modes of bevelled fins). Lumped mass: translational
 //! ∫ N_a ρ t dA and rotary ∫ N_a ρ t³/12 dA for each rotation, 2 × 2 Gauss.
 
 use nalgebra::{SMatrix, SVector};
@@ -61,8 +64,19 @@ struct PointData {
     det_j: f64,
 }
 
+/// Shape functions, their natural derivatives and the Jacobian at one point (ξ, η).
+struct NaturalData {
+    n: [f64; 4],
+    dxi: [f64; 4],
+    deta: [f64; 4],
+    x_xi: f64,
+    y_xi: f64,
+    x_eta: f64,
+    y_eta: f64,
+}
+
 impl PlateElement {
-    fn point(&self, xi: f64, eta: f64) -> PointData {
+    fn natural(&self, xi: f64, eta: f64) -> NaturalData {
         let mut n = [0.0; 4];
         let mut dxi = [0.0; 4];
         let mut deta = [0.0; 4];
@@ -78,6 +92,27 @@ impl PlateElement {
             x_eta += deta[a] * self.x[a];
             y_eta += deta[a] * self.y[a];
         }
+        NaturalData {
+            n,
+            dxi,
+            deta,
+            x_xi,
+            y_xi,
+            x_eta,
+            y_eta,
+        }
+    }
+
+    fn point(&self, xi: f64, eta: f64) -> PointData {
+        let NaturalData {
+            n,
+            dxi,
+            deta,
+            x_xi,
+            y_xi,
+            x_eta,
+            y_eta,
+        } = self.natural(xi, eta);
         let det_j = x_xi * y_eta - y_xi * x_eta;
         let mut dndx = [0.0; 4];
         let mut dndy = [0.0; 4];
@@ -102,7 +137,7 @@ impl PlateElement {
         gauss_2x2().map(|(xi, eta)| self.point(xi, eta).det_j).sum()
     }
 
-    /// Stiffness matrix (bending 2 × 2 Gauss + shear 1-point), DOF order
+    /// Stiffness matrix (bending 2 × 2 Gauss + MITC4 shear), DOF order
     /// (w, θ_x, θ_y) per node.
     pub fn stiffness(&self, mat: &PlateMaterial) -> ElementMatrix {
         self.bending_stiffness(mat) + self.shear_stiffness(mat)
@@ -139,20 +174,53 @@ impl PlateElement {
         k
     }
 
-    /// Transverse-shear part ∫ κ G t B_sᵀ B_s dA, one-point (reduced) integration.
+    /// Transverse-shear part ∫ κ G t B_sᵀ B_s dA with the MITC4 assumed shear strains
+    /// (Bathe & Dvorkin, "A four-node plate bending element based on Mindlin/Reissner plate
+    /// theory and a mixed interpolation", IJNME 21, 1985; Bathe, *Finite Element
+    /// Procedures*, 2nd ed., §5.4.2), 2 × 2 Gauss.
+    ///
+    /// With β = (θ_y, −θ_x), so that γ = ∇w + β, the covariant shear strains
+    /// e_ξ = ∂w/∂ξ + β·∂**x**/∂ξ and e_η = ∂w/∂η + β·∂**x**/∂η are taken at the edge
+    /// midpoints (tying points A = (0, −1), C = (0, 1) for e_ξ; D = (−1, 0), B = (1, 0) for
+    /// e_η) and interpolated, ẽ_ξ = ½(1 − η) e_ξ^A + ½(1 + η) e_ξ^C,
+    /// ẽ_η = ½(1 − ξ) e_η^D + ½(1 + ξ) e_η^B; the Cartesian strains are γ = J⁻¹ ẽ. This is
+    /// free of shear locking like one-point integration, but without its two spurious
+    /// zero-energy mechanisms (the w "hourglass" and a rotation hourglass): a checkerboard w
+    /// has nonzero tied strains, so it is not a mode of the fin.
     pub fn shear_stiffness(&self, mat: &PlateMaterial) -> ElementMatrix {
         let g = mat.youngs_modulus / (2.0 * (1.0 + mat.poisson_ratio));
-        let p = self.point(0.0, 0.0);
-        let t = self.thickness_at(&p.n);
-        let mut bs = SMatrix::<f64, 2, ELEMENT_DOF>::zeros();
-        for a in 0..4 {
-            bs[(0, 3 * a)] = p.dndx[a];
-            bs[(0, 3 * a + 2)] = p.n[a];
-            bs[(1, 3 * a)] = p.dndy[a];
-            bs[(1, 3 * a + 1)] = -p.n[a];
+        // Covariant strain rows at a tying point along the natural direction `d` (0: ξ, 1: η).
+        let tied = |xi: f64, eta: f64, d: usize| {
+            let p = self.natural(xi, eta);
+            let (dn, tx, ty) = if d == 0 {
+                (p.dxi, p.x_xi, p.y_xi)
+            } else {
+                (p.deta, p.x_eta, p.y_eta)
+            };
+            let mut row = SMatrix::<f64, 1, ELEMENT_DOF>::zeros();
+            for a in 0..4 {
+                row[3 * a] = dn[a];
+                row[3 * a + 1] = -p.n[a] * ty;
+                row[3 * a + 2] = p.n[a] * tx;
+            }
+            row
+        };
+        let (ea, ec) = (tied(0.0, -1.0, 0), tied(0.0, 1.0, 0));
+        let (ed, eb) = (tied(-1.0, 0.0, 1), tied(1.0, 0.0, 1));
+        let mut k = ElementMatrix::zeros();
+        for (xi, eta) in gauss_2x2() {
+            let p = self.natural(xi, eta);
+            let det_j = p.x_xi * p.y_eta - p.y_xi * p.x_eta;
+            let e_xi = ea * (0.5 * (1.0 - eta)) + ec * (0.5 * (1.0 + eta));
+            let e_eta = ed * (0.5 * (1.0 - xi)) + eb * (0.5 * (1.0 + xi));
+            // [e_ξ, e_η] = J [γ_x, γ_y], J = [[x_ξ, y_ξ], [x_η, y_η]]
+            let mut bs = SMatrix::<f64, 2, ELEMENT_DOF>::zeros();
+            bs.set_row(0, &((e_xi * p.y_eta - e_eta * p.y_xi) / det_j));
+            bs.set_row(1, &((e_eta * p.x_xi - e_xi * p.x_eta) / det_j));
+            let t = self.thickness_at(&p.n);
+            k += bs.transpose() * bs * (SHEAR_CORRECTION * g * t * det_j);
         }
-        // One-point rule: weight 4 in the reference square.
-        bs.transpose() * bs * (SHEAR_CORRECTION * g * t * 4.0 * p.det_j)
+        k
     }
 
     /// Lumped (diagonal) mass, DOF order (w, θ_x, θ_y) per node: translational
@@ -227,10 +295,10 @@ mod tests {
         assert!(eig.iter().all(|&l| l > -1e-10 * scale));
     }
 
-    /// A free element with 2 × 2 bending and 1-point shear has 5 zero-energy modes: the 3
-    /// rigid-body modes (translation w, two rotations with θ = ∇w rotated) and the 2 known
-    /// spurious mechanisms of one-point shear (the w "hourglass" and a rotation
-    /// hourglass), Hughes §5.6 / Zienkiewicz & Taylor §5.7. The rigid-body modes are
+    /// A free MITC4 element has exactly 3 zero-energy modes, the rigid-body modes
+    /// (translation w, two rotations with θ = ∇w rotated), Bathe & Dvorkin 1985 §4: none of
+    /// the 2 spurious mechanisms of one-point shear (the w "hourglass" and a rotation
+    /// hourglass, Hughes §5.6 / Zienkiewicz & Taylor §5.7). The rigid-body modes are
     /// exactly in the null space.
     #[test]
     fn free_element_zero_energy_modes() {
@@ -239,7 +307,7 @@ mod tests {
         let eig = DMatrix::from_column_slice(12, 12, k.as_slice()).symmetric_eigenvalues();
         let scale = eig.amax();
         let zeros = eig.iter().filter(|&&l| l.abs() < 1e-9 * scale).count();
-        assert_eq!(zeros, 5, "eigenvalues {eig}");
+        assert_eq!(zeros, 3, "eigenvalues {eig}");
         // Rigid body: w = a + b x + c y, θ_x = ∂w/∂y = c, θ_y = −∂w/∂x = −b.
         for (a, b, c) in [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)] {
             let mut u = SVector::<f64, 12>::zeros();
@@ -259,7 +327,7 @@ mod tests {
     /// Patch test (constant curvature; Zienkiewicz & Taylor, *The Finite Element Method*,
     /// vol. 1, ch. 10): rotation fields linear in x and y give exactly constant curvatures,
     /// so on a patch of distorted elements the bending forces at the interior node vanish.
-    /// The shear part, integrated at one point, is consistent for linear w: for
+    /// The MITC4 shear part is consistent for linear w: for
     /// w = a x + b y with θ = 0 the interior-node w force of ∫ B_sᵀ γ vanishes.
     #[test]
     fn patch_tests() {

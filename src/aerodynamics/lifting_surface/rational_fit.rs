@@ -15,6 +15,18 @@
 //! unit norm, solved by SVD). In the time domain each lag term is a first-order filter
 //! ẋ_l = −(γ_l U/b) x_l + ẋ of the coordinate rate, so that Q(t) x = A₀ x + A₁ (b/U) ẋ +
 //! A₂ (b/U)² ẍ + Σ A_{2+l} x_l.
+//!
+//! **No s̄² term with lags.** What is fitted here is the lifting-surface *correction*
+//! ΔQ = Q_3D − Q_PT1. First-order piston theory has no s̄² (apparent-mass) term, and linear
+//! supersonic theory tends to it as the frequency grows (Lighthill, "Oscillating airfoils at
+//! high Mach number", J. Aero. Sci. 20, 1953; Ashley & Zartarian, "Piston theory — a new
+//! aerodynamic tool for the aeroelastician", J. Aero. Sci. 23, 1956), so ΔQ grows more
+//! slowly than k². A fitted A₂ k², however small over the samples, dominates beyond them:
+//! the modes above the boxes' frequency range (the fit covers k ≤ k_max only) then see a
+//! spurious mass coupling that destabilised single kHz modes at vanishing q∞ in the random
+//! fin campaign. With L ≥ 1 the lag terms carry the low-frequency curvature
+//! (A_{2+l} k²/γ_l² for k ≪ γ_l) and A₂ = 0; with L = 0 the quasi-steady form
+//! A₀ + A₁ s̄ + A₂ s̄² is Roger's, the only one that has a curvature at all.
 
 use nalgebra::{Complex, DMatrix};
 use std::fmt;
@@ -31,7 +43,7 @@ pub enum FitError {
     Frequencies { k: f64 },
     /// A lag root is not finite and positive, or two are equal.
     LagRoots { gamma: f64 },
-    /// Fewer equations (2 per sample) than unknowns (2 + lags).
+    /// Fewer equations (2 per sample) than unknowns ([`fitted_terms`]).
     TooFewSamples { samples: usize, lags: usize },
     /// The samples and the steady matrix do not have the same shape.
     Shape,
@@ -52,8 +64,8 @@ impl fmt::Display for FitError {
                 f,
                 "rational fit: {samples} reduced frequencies cannot determine {} coefficients \
                  ({lags} lag terms); at least {} are needed",
-                2 + lags,
-                (2 + lags).div_ceil(2)
+                fitted_terms(*lags),
+                fitted_terms(*lags).div_ceil(2)
             ),
             FitError::Shape => write!(f, "rational fit: the sampled matrices differ in shape"),
         }
@@ -75,6 +87,16 @@ pub fn lag_roots(count: usize, k_max: f64) -> Vec<f64> {
     }
 }
 
+/// Coefficient matrices fitted by least squares for `lags` lag terms: A₁ and A₂ without
+/// lags, A₁ and the A_{2+l} with them (A₂ = 0, module docs).
+pub fn fitted_terms(lags: usize) -> usize {
+    if lags == 0 {
+        2
+    } else {
+        1 + lags
+    }
+}
+
 /// A fitted rational function approximation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RationalFit {
@@ -86,7 +108,7 @@ pub struct RationalFit {
 
 impl RationalFit {
     /// Fits `samples[j]` = Q(i k[j]) (k[j] > 0) with A₀ = `steady` = Q(0) and the lag roots
-    /// `lags`.
+    /// `lags` (A₂ = 0 when there are lags, module docs).
     pub fn fit(
         steady: &DMatrix<f64>,
         k: &[f64],
@@ -107,24 +129,27 @@ impl RationalFit {
                 return Err(FitError::LagRoots { gamma: g });
             }
         }
-        let unknowns = 2 + lags.len();
+        let unknowns = fitted_terms(lags.len());
         if 2 * k.len() < unknowns {
             return Err(FitError::TooFewSamples {
                 samples: k.len(),
                 lags: lags.len(),
             });
         }
-        // Design matrix: rows (Re at k_j, Im at k_j), columns A₁, A₂, A_{2+l}.
+        // Design matrix: rows (Re at k_j, Im at k_j), columns A₁, then A₂ (no lags) or the
+        // A_{2+l}.
         let eqs = 2 * k.len();
         let mut x = DMatrix::<f64>::zeros(eqs, unknowns);
         for (j, &kj) in k.iter().enumerate() {
             let (re, im) = (2 * j, 2 * j + 1);
             x[(im, 0)] = kj;
-            x[(re, 1)] = -kj * kj;
+            if lags.is_empty() {
+                x[(re, 1)] = -kj * kj;
+            }
             for (l, &g) in lags.iter().enumerate() {
                 let d = kj * kj + g * g;
-                x[(re, 2 + l)] = kj * kj / d;
-                x[(im, 2 + l)] = kj * g / d;
+                x[(re, 1 + l)] = kj * kj / d;
+                x[(im, 1 + l)] = kj * g / d;
             }
         }
         let scale: Vec<f64> = (0..unknowns).map(|c| x.column(c).norm()).collect();
@@ -147,11 +172,17 @@ impl RationalFit {
         let solution = svd
             .solve(&y, 1e-14 * svd.singular_values.max())
             .map_err(|_| FitError::Shape)?;
-        let mut coefficients = vec![steady.clone()];
-        for (u, s) in scale.iter().enumerate() {
-            coefficients.push(DMatrix::from_fn(rows, cols, |r, c| {
-                solution[(u, c * rows + r)] / s
-            }));
+        let fitted: Vec<DMatrix<f64>> = scale
+            .iter()
+            .enumerate()
+            .map(|(u, s)| DMatrix::from_fn(rows, cols, |r, c| solution[(u, c * rows + r)] / s))
+            .collect();
+        let mut coefficients = vec![steady.clone(), fitted[0].clone()];
+        if lags.is_empty() {
+            coefficients.push(fitted[1].clone());
+        } else {
+            coefficients.push(DMatrix::zeros(rows, cols));
+            coefficients.extend(fitted[1..].iter().cloned());
         }
         Ok(Self {
             lags: lags.to_vec(),
@@ -200,8 +231,8 @@ mod tests {
         (1..=n).map(|j| k_max * j as f64 / n as f64).collect()
     }
 
-    /// Data that is itself of the rational form with the same lag roots is reproduced to
-    /// round-off, for every lag count 0–4.
+    /// Data that is itself of the fitted form with the same lag roots (A₂ = 0 with lags) is
+    /// reproduced to round-off, for every lag count 0–4.
     #[test]
     fn reproduces_a_rational_function_exactly() {
         for lags in 0..=4 {
@@ -211,7 +242,11 @@ mod tests {
                 coefficients: (0..3 + lags)
                     .map(|t| {
                         DMatrix::from_fn(3, 2, |r, c| {
-                            ((r + 2 * c + 1) as f64 * (0.7 + 0.3 * t as f64)).sin()
+                            if t == 2 && lags > 0 {
+                                0.0
+                            } else {
+                                ((r + 2 * c + 1) as f64 * (0.7 + 0.3 * t as f64)).sin()
+                            }
                         })
                     })
                     .collect(),
@@ -232,27 +267,58 @@ mod tests {
     }
 
     /// A time delay e^{−ik τ} (the character of a travelling wave) is approximated better
-    /// with more lag terms; the error falls with each added lag over k ≤ 1.
+    /// with more lag terms: the error falls with each lag added to the first (one lag has
+    /// as many coefficients as the quasi-steady form, A₁ and A₃ for A₁ and A₂) over k ≤ 1.
     #[test]
     fn error_falls_with_the_lag_count() {
         let k = grid(12, 1.0);
         let q = |kj: f64| DMatrix::from_element(1, 1, Complex::new(0.0, -kj * 2.0).exp());
         let samples: Vec<_> = k.iter().map(|&kj| q(kj)).collect();
         let steady = DMatrix::from_element(1, 1, 1.0);
-        let mut previous = f64::INFINITY;
-        let mut first = f64::NAN;
-        for lags in 0..=4 {
+        let error = |lags: usize| {
             let fit = RationalFit::fit(&steady, &k, &samples, &lag_roots(lags, 1.0)).unwrap();
             let err = fit.relative_error(&k, &samples);
             eprintln!("e^(-2ik), {lags} lags: relative error {err:.3e}");
+            err
+        };
+        let quasi_steady = error(0);
+        let mut previous = error(1);
+        for lags in 2..=MAX_LAGS {
+            let err = error(lags);
             assert!(err < previous, "{lags} lags: {err} not below {previous}");
-            if lags == 0 {
-                first = err;
-            }
             previous = err;
         }
-        // four lags are more than an order of magnitude better than none
-        assert!(previous < 0.05 * first, "{previous} vs {first}");
+        // four lags are an order of magnitude better than none
+        assert!(
+            previous < 0.1 * quasi_steady,
+            "{previous} vs {quasi_steady}"
+        );
+    }
+
+    /// With lags the fit grows at most linearly beyond its samples (no s̄² term): fitted to a
+    /// delay e^{−2ik} (|Q| = 1) over k ≤ 1, it is ten times larger at k = 1000 than at
+    /// k = 100, not a hundred times; without lags the quadratic term is there.
+    #[test]
+    fn lags_extrapolate_at_most_linearly() {
+        let k = grid(12, 1.0);
+        let samples: Vec<_> = k
+            .iter()
+            .map(|&kj| DMatrix::from_element(1, 1, Complex::new(0.0, -kj * 2.0).exp()))
+            .collect();
+        let steady = DMatrix::from_element(1, 1, 1.0);
+        let growth = |fit: &RationalFit| {
+            fit.at(Complex::new(0.0, 1000.0))[(0, 0)].norm()
+                / fit.at(Complex::new(0.0, 100.0))[(0, 0)].norm()
+        };
+        for lags in 1..=MAX_LAGS {
+            let fit = RationalFit::fit(&steady, &k, &samples, &lag_roots(lags, 1.0)).unwrap();
+            assert_eq!(fit.coefficients[2][(0, 0)], 0.0, "{lags} lags");
+            let g = growth(&fit);
+            assert!((g - 10.0).abs() < 0.1, "{lags} lags: growth {g}");
+        }
+        let quasi_steady = RationalFit::fit(&steady, &k, &samples, &[]).unwrap();
+        let g = growth(&quasi_steady);
+        assert!((g - 100.0).abs() < 1.0, "no lags: growth {g}");
     }
 
     #[test]
@@ -267,12 +333,12 @@ mod tests {
             RationalFit::fit(&steady, &[0.5, 1.0], &s, &[0.3, 0.3]),
             Err(FitError::LagRoots { gamma: 0.3 })
         );
-        let e = RationalFit::fit(&steady, &[0.5, 1.0], &s, &[0.1, 0.2, 0.3]).unwrap_err();
+        let e = RationalFit::fit(&steady, &[0.5, 1.0], &s, &[0.1, 0.2, 0.3, 0.4]).unwrap_err();
         assert_eq!(
             e,
             FitError::TooFewSamples {
                 samples: 2,
-                lags: 3
+                lags: 4
             }
         );
         assert!(e.to_string().contains("at least 3"), "{e}");
