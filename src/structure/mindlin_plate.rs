@@ -75,6 +75,13 @@ struct NaturalData {
     y_eta: f64,
 }
 
+impl NaturalData {
+    /// det J = x_ξ y_η − y_ξ x_η (the area ratio dA / dξ dη).
+    fn det_j(&self) -> f64 {
+        self.x_xi * self.y_eta - self.y_xi * self.x_eta
+    }
+}
+
 impl PlateElement {
     fn natural(&self, xi: f64, eta: f64) -> NaturalData {
         let mut n = [0.0; 4];
@@ -104,24 +111,16 @@ impl PlateElement {
     }
 
     fn point(&self, xi: f64, eta: f64) -> PointData {
-        let NaturalData {
-            n,
-            dxi,
-            deta,
-            x_xi,
-            y_xi,
-            x_eta,
-            y_eta,
-        } = self.natural(xi, eta);
-        let det_j = x_xi * y_eta - y_xi * x_eta;
+        let p = self.natural(xi, eta);
+        let det_j = p.det_j();
         let mut dndx = [0.0; 4];
         let mut dndy = [0.0; 4];
         for a in 0..4 {
-            dndx[a] = (y_eta * dxi[a] - y_xi * deta[a]) / det_j;
-            dndy[a] = (-x_eta * dxi[a] + x_xi * deta[a]) / det_j;
+            dndx[a] = (p.y_eta * p.dxi[a] - p.y_xi * p.deta[a]) / det_j;
+            dndy[a] = (-p.x_eta * p.dxi[a] + p.x_xi * p.deta[a]) / det_j;
         }
         PointData {
-            n,
+            n: p.n,
             dndx,
             dndy,
             det_j,
@@ -210,7 +209,7 @@ impl PlateElement {
         let mut k = ElementMatrix::zeros();
         for (xi, eta) in gauss_2x2() {
             let p = self.natural(xi, eta);
-            let det_j = p.x_xi * p.y_eta - p.y_xi * p.x_eta;
+            let det_j = p.det_j();
             let e_xi = ea * (0.5 * (1.0 - eta)) + ec * (0.5 * (1.0 + eta));
             let e_eta = ed * (0.5 * (1.0 - xi)) + eb * (0.5 * (1.0 + xi));
             // [e_ξ, e_η] = J [γ_x, γ_y], J = [[x_ξ, y_ξ], [x_η, y_η]]

@@ -172,18 +172,17 @@ impl RationalFit {
         let solution = svd
             .solve(&y, 1e-14 * svd.singular_values.max())
             .map_err(|_| FitError::Shape)?;
-        let fitted: Vec<DMatrix<f64>> = scale
+        let mut fitted = scale
             .iter()
             .enumerate()
-            .map(|(u, s)| DMatrix::from_fn(rows, cols, |r, c| solution[(u, c * rows + r)] / s))
-            .collect();
-        let mut coefficients = vec![steady.clone(), fitted[0].clone()];
-        if lags.is_empty() {
-            coefficients.push(fitted[1].clone());
-        } else {
+            .map(|(u, s)| DMatrix::from_fn(rows, cols, |r, c| solution[(u, c * rows + r)] / s));
+        // A₀, A₁, then A₂ fitted (no lags) or zero, then the A_{2+l}
+        let mut coefficients = vec![steady.clone()];
+        coefficients.extend(fitted.next());
+        if !lags.is_empty() {
             coefficients.push(DMatrix::zeros(rows, cols));
-            coefficients.extend(fitted[1..].iter().cloned());
         }
+        coefficients.extend(fitted);
         Ok(Self {
             lags: lags.to_vec(),
             coefficients,
