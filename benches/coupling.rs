@@ -20,7 +20,9 @@
 //! * one complete flutter search with `FlutterParams::default()` (strips), the
 //!   lifting-surface correction's build at one Mach number, and the search with it;
 //! * 0.1 s of a spindle-mounted fin's free-play limit cycle (k_θ = 800 N·m/rad,
-//!   g = 0.005 rad, 53.6 kPa, α = 0), steps split at the contacts.
+//!   g = 0.005 rad, 53.6 kPa, α = 0), steps split at the contacts, and the same 0.1 s of
+//!   the fin without the free-play and of the clamped fin (per step: the time over the
+//!   steps the bench prints).
 //!
 //! Every benchmark runs twice: `wall/…` measures wall-clock time (criterion's default),
 //! `cpu/…` the CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`). On a
@@ -348,18 +350,30 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
         alpha: 0.0,
         delta: 0.0,
     };
-    let mut start = Simulation::new(&spindle, settings, inputs).expect("simulation");
-    start.advance(0.5).expect("into the limit cycle");
-    let steps = (0.1 / start.dt()).ceil() as usize;
     let mut group = c.benchmark_group(format!("{clock}/free-play"));
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
-    bench_advance(
-        &mut group,
-        "Simulation::advance(dt) x 0.1 s, spindle, free-play LCO".into(),
-        &start,
-        steps,
-    );
+    // The same 0.1 s without the free-play (the linear actuator, the same modes and Δt)
+    // and of the clamped fin, from the same disturbance: the cost of a step against the
+    // cost of the contacts (issue 13: within 20 %). Per step: the time over the steps.
+    def.mount.freeplay = None;
+    let linear = Fin::new(def).expect("spindle fin");
+    for (name, fin) in [
+        ("spindle, free-play LCO", &spindle),
+        ("spindle, no free-play", &linear),
+        ("clamped", &fin),
+    ] {
+        let mut start = Simulation::new(fin, settings, inputs).expect("simulation");
+        start.advance(0.5).expect("into the limit cycle");
+        let steps = (0.1 / start.dt()).ceil() as usize;
+        eprintln!("{name}: {steps} steps of {:.4e} s", start.dt());
+        bench_advance(
+            &mut group,
+            format!("Simulation::advance(dt) x 0.1 s, {name}"),
+            &start,
+            steps,
+        );
+    }
     group.finish();
 }
 

@@ -78,7 +78,7 @@ def main():
                      r["coupling_modes"]))
     clamped = aerofin(a.aerofin, "flutter", "--fin", write(fin), *flags)
 
-    print(f"ATM planform on a spindle at x_h = {fin['hinge']['x_root']} m, M {a.mach}, alpha {a.alpha} deg, "
+    print(f"ATM planform on a spindle at x_h = {fin['hinge']['x_root']:g} m, M {a.mach}, alpha {a.alpha} deg, "
           f"{a.aerodynamics}; I_h = {inertia:.5e} kg m^2; clamped f1 = {f_bend:.2f} Hz, f2 = {f_torsion:.2f} Hz")
     print(f"{'k_theta [N m/rad]':>18} {'f_pitch [Hz]':>12} {'q_F [kPa]':>10} {'f_F [Hz]':>9} modes")
     for k, fp, q, ff, m in rows:

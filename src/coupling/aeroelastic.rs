@@ -38,7 +38,7 @@ pub struct AeroelasticModel {
 /// The actuator of a spindle-mounted fin seen by the modal coordinates x: the pitch
 /// θ = pᵀ x, and the moment M_act = −k_θ D(θ − δ) − c_θ θ̇ on it (mount.md). The modal basis
 /// diagonalises the contact-state stiffness, so the actuator adds the modal force
-/// −k_θ p [D(θ − δ) − θ] to −Ω² x ([`ModalMount::force`]), and c_θ p pᵀ to the damping.
+/// −k_θ p [D(θ − δ) − θ] to −Ω² x ([`ModalMount::add_force`]), and c_θ p pᵀ to the damping.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModalMount {
     /// θ per unit modal coordinate, p \[rad\].

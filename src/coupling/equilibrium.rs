@@ -135,7 +135,7 @@ pub struct ModalEquilibrium {
 /// Modal static equilibrium by Newton's method from `x0`: Ω² x = Q(x) + ΔQ(x) + F_act(x),
 /// ΔQ the steady part of the lifting-surface correction (q∞ A₀ x + the incidence force)
 /// when `terms.correction` is given, F_act the spindle actuator's force beyond −Ω² x
-/// ([`ModalMount::add_force`]; piecewise linear with free-play: Newton on the piece of the
+/// ([`ModalMount::add_force`](crate::coupling::aeroelastic::ModalMount::add_force); piecewise linear with free-play: Newton on the piece of the
 /// iterate, which converges in one step once the piece is right). Q and the resultants
 /// of the result include ΔQ; its `k_aero` is the SE/LPT Jacobian alone (the correction's
 /// is `correction.stiffness`).

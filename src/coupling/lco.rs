@@ -12,7 +12,7 @@
 //! cycle decays back, a smaller one grows back), unstable when σ rises through zero.
 //!
 //! At one q the cycles are the zeros of σ over a geometric grid of A/g − 1, refined by
-//! bisection ([`LcoAnalysis::cycles_at`]); over a range of q they form the branches
+//! bisection ([`LcoSolver::cycles_at`]); over a range of q they form the branches
 //! (amplitude against q) of [`lco_analysis`], linked from one q to the next by the nearest
 //! amplitude of the same stability.
 //!

@@ -107,7 +107,7 @@ pub struct RationalFit {
 }
 
 impl RationalFit {
-    /// Fits `samples[j]` = Q(i k[j]) (k[j] > 0) with A₀ = `steady` = Q(0) and the lag roots
+    /// Fits `samples[j]` = Q(i k\[j\]) (k\[j\] > 0) with A₀ = `steady` = Q(0) and the lag roots
     /// `lags` (A₂ = 0 when there are lags, module docs).
     pub fn fit(
         steady: &DMatrix<f64>,
