@@ -766,7 +766,8 @@ impl ModalNewmark {
 /// adds is of the order of k_θ times the square of the overshoot: negligible at this).
 const CONTACT_TOLERANCE: f64 = 1e-10;
 
-/// Most Newton corrections of the length of a part that ends on a contact boundary.
+/// Most evaluations of a part's end while its length is corrected to end on a contact
+/// boundary.
 const CROSSING_ITERATIONS: usize = 12;
 
 /// The pitch DOF of a state: angle θ \[rad\], rate θ̇ \[rad/s\], acceleration θ̈ \[rad/s²\].
@@ -799,16 +800,17 @@ trait SplitStep {
 /// d(θ⁺ − δ)/dτ of a part of length τ h ending at `end`, from `start`: the Newmark
 /// displacement θ⁺(h) = θ + h θ̇ + h² [(½ − β) θ̈ + β θ̈⁺(h)] differentiated in h with
 /// dθ̈⁺/dh ≈ (θ̈⁺ − θ̈)/h, at the part's length τ h: h [θ̇ + τ h ((1 − 3β) θ̈ + 3β θ̈⁺)].
-/// (θ̇⁺ alone, the slope of
-/// the trajectory, misses the β h² dθ̈⁺/dh of the jump in the actuator force a contact
-/// makes and contracts only linearly, by a factor of about 30 per correction.)
+/// The slope of the first correction only: near a contact θ̈⁺ depends on τ through the
+/// actuator force and the implicit step, so this (like θ̇⁺ h alone) misses the slope by a
+/// few per cent, and corrections by it alone contract only linearly (by ~1/30 each on the
+/// ATM spindle's limit cycle); [`locate`] continues with secants.
 fn part_slope(start: Pitch, end: Pitch, part: f64, h: f64) -> f64 {
     let b = BETA_N;
     let length = part * h;
     h * (start.rate + length * ((1.0 - 3.0 * b) * start.acceleration + 3.0 * b * end.acceleration))
 }
 
-/// Newton's method on the fraction τ of `h` at which the pitch `end(τ)` of a part from
+/// Secant iteration on the fraction τ of `h` at which the pitch `end(τ)` of a part from
 /// `start` reaches `level` (e = θ − δ), safeguarded by bisection in (0, 1), until it lies
 /// within `tolerance` of it or after [`CROSSING_ITERATIONS`] evaluations. The slope of the
 /// first correction is `slope` if given (a secant of an earlier search) or [`part_slope`],
@@ -854,12 +856,13 @@ fn locate<E>(
 /// [`MAX_SPLITS`] parts. For each part the stepper's linear predictor (no load evaluation)
 /// tells first where the part ends: if in another contact state than it starts, the
 /// crossing is located on the predictor ([`crossing_fraction`] on the cubic Hermite
-/// interpolant of (θ, θ̇), then Newton's method, [`locate`]) and the part is stepped to it;
+/// interpolant of (θ, θ̇), then secants, [`locate`]) and the part is stepped to it;
 /// otherwise the part is stepped whole, and if its end lies in another contact state after
 /// all (or the stepper has no predictor) it is redone up to the crossing, located from the
-/// step's end. Either way the part that ends on the boundary is corrected by Newton's
-/// method on its length until its end lies on the boundary to [`CONTACT_TOLERANCE`] × g
-/// (one step when the predictor's crossing is within that of the step's). A start on a
+/// step's end. Either way the part that ends on the boundary is corrected by secants on
+/// its length (the first with the predictor's last secant) until its end lies on the
+/// boundary to [`CONTACT_TOLERANCE`] × g: one or two parts where the predictor misses the
+/// step's end by the nonlinear remainder (1e−9 … 1e−7 g on the ATM spindle). A start on a
 /// boundary counts as the state it moves into. `saved` is scratch. On error `state` is
 /// undefined (the caller's copy is unchanged:
 /// [`crate::coupling::simulation::Simulation::advance`] is transactional).
