@@ -550,6 +550,7 @@ impl ModalNewmark {
                 stepper: self,
                 model,
                 fs,
+                predicted: None,
             },
         );
         self.saved = saved;
@@ -637,6 +638,19 @@ impl ModalNewmark {
         split: bool,
     ) -> Result<(usize, Resultants<f64>), StepError> {
         self.predictor(state, dt, split)?;
+        self.iterate(model, fs, state, dt, split)
+    }
+
+    /// The sub-iteration of a step of `dt` from the [`Self::predictor`] of the same
+    /// `state`, `dt` and `split` in `self.next.a`.
+    fn iterate(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        state: &mut State,
+        dt: f64,
+        split: bool,
+    ) -> Result<(usize, Resultants<f64>), StepError> {
         let n = state.u.len();
         let mut previous_rel = f64::NAN;
         for it in 1..=self.params.max_iterations {
@@ -971,6 +985,10 @@ struct ModalSplit<'a> {
     stepper: &'a mut ModalNewmark,
     model: &'a AeroelasticModel,
     fs: &'a FreeStream,
+    /// (h, split) of the last prediction: [`step_with_contacts`] steps the state it
+    /// predicted, by the same h, next, so that step starts from the prediction instead of
+    /// forming it again.
+    predicted: Option<(f64, bool)>,
 }
 
 impl SplitStep for ModalSplit<'_> {
@@ -990,20 +1008,22 @@ impl SplitStep for ModalSplit<'_> {
         h: f64,
         split: bool,
     ) -> Result<(usize, Resultants<f64>), StepError> {
-        self.stepper.advance(self.model, self.fs, state, h, split)
+        if self.predicted.take() == Some((h, split)) {
+            self.stepper.iterate(self.model, self.fs, state, h, split)
+        } else {
+            self.stepper.advance(self.model, self.fs, state, h, split)
+        }
     }
 
     fn predict(&mut self, state: &State, h: f64, split: bool) -> Option<Pitch> {
+        self.predicted = None;
         self.stepper.predictor(state, h, split).ok()?;
+        self.predicted = Some((h, split));
         let next = &mut self.stepper.next;
         for i in 0..state.u.len() {
             (next.u[i], next.v[i]) = kinematics(h, state.u[i], state.v[i], state.a[i], next.a[i]);
         }
-        Some(Pitch {
-            angle: self.model.pitch_of(&next.u),
-            rate: self.model.pitch_of(&next.v),
-            acceleration: self.model.pitch_of(&next.a),
-        })
+        Some(self.pitch(&self.stepper.next))
     }
 }
 
