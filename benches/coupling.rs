@@ -23,6 +23,8 @@
 //!   g = 0.005 rad, 53.6 kPa, α = 0), steps split at the contacts, and the same 0.1 s of
 //!   the fin without the free-play and of the clamped fin (per step: the time over the
 //!   steps the bench prints).
+//! * the reduced-order load model: one hundred `Simulation::advance(1 ms)` with exact and
+//!   cubic loads, from the equilibrium and in a 1 mm oscillation (`reduced_loads`).
 //!
 //! Every benchmark runs twice: `wall/…` measures wall-clock time (criterion's default),
 //! `cpu/…` the CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`). On a
@@ -40,7 +42,7 @@ use aerofin::coupling::lti::LtiStepper;
 use aerofin::coupling::newmark::{
     default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State,
 };
-use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
+use aerofin::coupling::simulation::{Inputs, LoadModel, Simulation, SimulationSettings};
 use aerofin::coupling::stability::{linearise, FlutterAnalysis, FlutterParams};
 use aerofin::geometry::fin::{Mount, MountKind};
 use aerofin::geometry::Fin;
@@ -373,6 +375,54 @@ fn coupling<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
             &start,
             steps,
         );
+    }
+    group.finish();
+    reduced_loads(c, clock);
+}
+
+/// The reduced-order load model (issue 14): 0.1 s as one hundred `Simulation::advance(1 ms)`
+/// (the FMU's communication step) of the clamped ATM wing at 50 kPa with the default
+/// (corrected) loads, exact and with `LoadModel::Cubic { tolerance: 1e-8 }`, from the
+/// equilibrium (ẋ₁(0) = 1e−3 1/s) and in a developed oscillation of 1 mm at the tip
+/// (ẋ₁(0) = 0.16 1/s, timed from t = 0.1 s). Each sample starts from a copy of the state
+/// (the model's fit is made once, before).
+fn reduced_loads<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
+    let inputs = Inputs {
+        mach: 2.51,
+        q: 50e3,
+        alpha: alpha(),
+        delta: 0.0,
+    };
+    let mut group = c.benchmark_group(format!("{clock}/reduced loads"));
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(10));
+    for (case, v0, warm) in [("equilibrium", 1e-3, 0.0), ("1 mm oscillation", 0.16, 0.1)] {
+        for (loads, load_model) in [
+            ("exact", LoadModel::Exact),
+            ("cubic 1e-8", LoadModel::Cubic { tolerance: 1e-8 }),
+        ] {
+            let settings = SimulationSettings {
+                initial_modal_velocity: v0,
+                load_model,
+                ..SimulationSettings::default()
+            };
+            let mut start = Simulation::new(&Fin::default(), settings, inputs).expect("sim");
+            if warm > 0.0 {
+                start.advance(warm).expect("warm-up");
+            }
+            group.bench_function(format!("100 x advance(1 ms), {case}, {loads} loads"), |b| {
+                b.iter_batched(
+                    || start.clone(),
+                    |mut sim| {
+                        for _ in 0..100 {
+                            sim.advance(1e-3).expect("step");
+                        }
+                        black_box(sim.outputs().x[1])
+                    },
+                    BatchSize::LargeInput,
+                )
+            });
+        }
     }
     group.finish();
 }

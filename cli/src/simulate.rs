@@ -4,7 +4,7 @@
 use crate::args::{Common, Condition, FormulationArg, ModelSettings};
 use crate::output::{print, print_json, progress, Csv};
 use crate::plot::{self, color, Figure, Layer, Panel};
-use aerofin::coupling::simulation::{Outputs, Simulation, SimulationSettings};
+use aerofin::coupling::simulation::{LoadModel, Outputs, Simulation, SimulationSettings};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -51,6 +51,11 @@ pub struct SimulateArgs {
     /// Iteration cap of the strong-coupling sub-iteration.
     #[arg(long, value_name = "N", default_value_t = 50)]
     pub max_coupling_iterations: usize,
+    /// The modal sub-iteration's loads from the reduced-order cubic model, fitted about the
+    /// equilibrium with its measured error within TOL (relative to the largest loads in its
+    /// trust region), exact outside it (default: exact loads throughout).
+    #[arg(long, value_name = "TOL")]
+    pub reduced_loads: Option<f64>,
     /// Time-history CSV file (time, x1..xN, tip deflections, twist, coefficients, hinge
     /// moment), numbers in shortest round-trip form.
     #[arg(long, value_name = "FILE.csv")]
@@ -83,6 +88,12 @@ struct SimulateReport {
     tip_twist: f64,
     x: Vec<f64>,
     max_abs_tip_deflection: f64,
+    /// Load evaluations of the modal sub-iteration: exact (fallbacks included) and by the
+    /// reduced-order model; its trust radius [rad of local incidence] and measured error.
+    load_evaluations_exact: Option<u64>,
+    load_evaluations_reduced: Option<u64>,
+    reduced_loads_radius: Option<f64>,
+    reduced_loads_error: Option<f64>,
 }
 
 /// `math.isclose(a, b)` of Python (relative tolerance 1e-9), as FMPy uses it to place
@@ -180,6 +191,10 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
         static_temperature: args.condition.temperature,
         initial_modal_velocity: args.perturb_velocity,
         perturb_mode: args.perturb_mode,
+        load_model: match args.reduced_loads {
+            Some(tolerance) => LoadModel::Cubic { tolerance },
+            None => LoadModel::Exact,
+        },
     };
     let mut sim = Simulation::new(&fin, settings, args.condition.inputs()).map_err(|e| {
         let s = e.to_string();
@@ -191,6 +206,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
                 "--max-coupling-iterations",
             ),
             ("solver.initial_modal_velocity", "--perturb-velocity"),
+            ("load model tolerance", "--reduced-loads"),
         ]
         .iter()
         .find(|(name, _)| s.contains(name))
@@ -251,6 +267,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
         plot_history(path, args, &samples)?;
     }
     let c = &last.coefficients;
+    let loads = sim.load_evaluations();
+    let reduced = loads.and_then(|(m, _)| m);
     let report = SimulateReport {
         out: args.out.display().to_string(),
         rows,
@@ -273,6 +291,10 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
         tip_twist: last.tip_twist,
         x: last.x.clone(),
         max_abs_tip_deflection: max_tip,
+        load_evaluations_exact: loads.map(|(_, e)| e.exact),
+        load_evaluations_reduced: loads.map(|(_, e)| e.reduced),
+        reduced_loads_radius: reduced.map(|m| m.radius),
+        reduced_loads_error: reduced.map(|m| m.error()),
     };
     if args.common.json {
         print_json(&report)
@@ -293,7 +315,21 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
             max_tip,
             report.CN,
             report.hinge_moment
-        ))
+        ))?;
+        if let Some((m, e)) = loads {
+            let model = m.map_or("exact loads".to_string(), |m| {
+                format!(
+                    "reduced-order loads in a trust radius of {:.3} mrad of local incidence (measured error {:.2e})",
+                    m.radius * 1e3,
+                    m.error()
+                )
+            });
+            print(&format!(
+                "  sub-iteration: {model}; load evaluations {} exact, {} reduced-order\n",
+                e.exact, e.reduced
+            ))?;
+        }
+        Ok(())
     }
 }
 

@@ -5,6 +5,7 @@
 pub mod actuator;
 pub mod aeroelastic;
 pub mod correction;
+pub mod cubic_loads;
 pub mod eigen;
 pub mod equilibrium;
 pub mod lco;

@@ -44,11 +44,17 @@
 //!
 //! A step whose iteration does not converge within the cap is an error and the state is
 //! left as it was.
+//!
+//! With a reduced-order load model set ([`ModalNewmark::set_reduced_loads`],
+//! [`super::cubic_loads`]), the modal sub-iteration takes its loads from the model while the
+//! iterate lies in the model's trust region and evaluates them exactly otherwise; the
+//! iteration and its stopping rule are the same.
 
 use super::actuator::{crossing_fraction, Contact, DeadZone};
 use super::aeroelastic::ModalMount;
 use super::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
 use super::correction::{CorrectionOperators, RESULTANT_ROWS};
+use super::cubic_loads::CubicLoads;
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
@@ -257,6 +263,19 @@ pub struct ModalNewmark {
     /// η = θ/(1 − θ) of the last step that measured the contraction θ of the iteration
     /// (1 before any; module docs).
     rate: f64,
+    /// The reduced-order load model at the flight condition, if any (the sub-iteration's
+    /// loads inside its trust region; the exact loads outside).
+    reduced: Option<Box<CubicLoads>>,
+    /// Load evaluations of the sub-iteration so far: exact, and by the reduced-order model.
+    pub evaluations: LoadEvaluations,
+}
+
+/// Load evaluations of the sub-iteration: exact (including every fallback from the
+/// reduced-order model) and by the reduced-order model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadEvaluations {
+    pub exact: u64,
+    pub reduced: u64,
 }
 
 /// Most parts one step is split into at free-play contacts.
@@ -303,6 +322,8 @@ impl ModalNewmark {
             start_force: Vec::new(),
             force: Vec::new(),
             rate: 1.0,
+            reduced: None,
+            evaluations: LoadEvaluations::default(),
         };
         s.reform();
         s
@@ -332,6 +353,22 @@ impl ModalNewmark {
     /// Sets the actuator command δ \[rad\] (a spindle mount; ignored when clamped).
     pub fn set_delta(&mut self, delta: f64) {
         self.delta = delta;
+    }
+
+    /// Sets (or with None removes) the reduced-order load model of the sub-iteration; it
+    /// must belong to the flight condition the stepper is stepped at.
+    pub fn set_reduced_loads(&mut self, model: Option<CubicLoads>) {
+        self.reduced = model.map(Box::new);
+    }
+
+    /// The reduced-order load model, if any.
+    pub fn reduced_loads(&self) -> Option<&CubicLoads> {
+        self.reduced.as_deref()
+    }
+
+    /// Removes and returns the reduced-order load model.
+    pub fn take_reduced_loads(&mut self) -> Option<CubicLoads> {
+        self.reduced.take().map(|b| *b)
     }
 
     /// The correction operators, if any.
@@ -658,9 +695,22 @@ impl ModalNewmark {
                 (self.next.u[i], self.next.v[i]) =
                     kinematics(dt, state.u[i], state.v[i], state.a[i], self.next.a[i]);
             }
-            let r = model
-                .modal_loads(fs, &self.next.u, &self.next.v, &mut self.ws)
-                .map_err(StepError::Aerodynamics)?;
+            let reduced = self
+                .reduced
+                .as_mut()
+                .and_then(|m| m.evaluate(&self.next.u, &self.next.v, &mut self.ws.q));
+            let r = match reduced {
+                Some(r) => {
+                    self.evaluations.reduced += 1;
+                    r
+                }
+                None => {
+                    self.evaluations.exact += 1;
+                    model
+                        .modal_loads(fs, &self.next.u, &self.next.v, &mut self.ws)
+                        .map_err(StepError::Aerodynamics)?
+                }
+            };
             if let Some(c) = &self.correction {
                 c.advance_lags(dt, &state.lag, &state.v, &self.next.v, &mut self.next.lag);
                 c.force(

@@ -10,13 +10,14 @@
 
 use super::aeroelastic::{AeroelasticModel, ModalTerms};
 use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
+use super::cubic_loads::CubicLoads;
 use super::equilibrium::{
     full_equilibrium, modal_coordinates, EquilibriumError, EquilibriumParams,
 };
 use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
 use super::lti::LtiStepper;
 use super::newmark::{
-    default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State, StepError,
+    default_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams, State, StepError,
 };
 use super::stability::{
     linearise, FlutterAnalysis, FlutterLocation, FlutterParams, StabilityError,
@@ -49,6 +50,20 @@ pub enum Formulation {
     Linearised,
 }
 
+/// The SE/LPT loads of the modal formulation's sub-iteration.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum LoadModel {
+    /// Evaluated exactly at every sub-iteration (default).
+    #[default]
+    Exact,
+    /// The reduced-order cubic model of [`super::cubic_loads`], fitted about the static
+    /// equilibrium at each flight condition (Mach, q, α) with its measured error within
+    /// `tolerance` (relative to the largest loads in its trust region), the exact loads
+    /// outside the trust region. For held flight conditions: a new Mach, q or α fits a new
+    /// model (~0.1–0.4 s).
+    Cubic { tolerance: f64 },
+}
+
 /// Settings of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
@@ -67,6 +82,8 @@ pub struct SimulationSettings {
     /// Initial modal velocity disturbance [1/s] of mode `perturb_mode` (1-based).
     pub initial_modal_velocity: f64,
     pub perturb_mode: usize,
+    /// The loads of the modal sub-iteration (ignored by the other formulations).
+    pub load_model: LoadModel,
 }
 
 impl Default for SimulationSettings {
@@ -82,6 +99,7 @@ impl Default for SimulationSettings {
             static_temperature: None,
             initial_modal_velocity: 0.0,
             perturb_mode: 1,
+            load_model: LoadModel::Exact,
         }
     }
 }
@@ -260,6 +278,22 @@ pub struct Simulation {
     correction: Option<Arc<ModalCorrection>>,
 }
 
+/// The reduced-order load model of `settings` at `fs` about the equilibrium `centre`
+/// (None: exact loads, by the settings or because no fit reaches the tolerance).
+fn reduced_loads(
+    settings: &SimulationSettings,
+    model: &AeroelasticModel,
+    fs: &FreeStream,
+    centre: &[f64],
+) -> Option<CubicLoads> {
+    match settings.load_model {
+        LoadModel::Cubic { tolerance } if fs.dynamic_pressure > 0.0 => {
+            CubicLoads::fit(model, fs, centre, tolerance)
+        }
+        _ => None,
+    }
+}
+
 /// Relative change of q that triggers a new linearisation for the stability outputs and
 /// the Newton matrix of the modal stepper (1 %, and at least 10 Pa).
 pub const STABILITY_Q_TOLERANCE: f64 = 0.01;
@@ -350,6 +384,11 @@ fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationErr
             return bad("solver.lag_terms", lags as f64, "[0, 4]");
         }
     }
+    if let LoadModel::Cubic { tolerance } = settings.load_model {
+        if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) {
+            return bad("load model tolerance", tolerance, "(0, 1)");
+        }
+    }
     if settings.perturb_mode == 0 || settings.perturb_mode > n {
         return bad(
             "solver.perturb_mode",
@@ -424,6 +463,7 @@ impl Simulation {
                     ModalNewmark::new(&model, params, Some((&lin.equilibrium.k_aero, &lin.c_aero)))
                         .with_correction(ops.clone());
                 modal.set_delta(inputs.delta);
+                modal.set_reduced_loads(reduced_loads(&settings, &model, &fs, &lin.equilibrium.x));
                 let resultants = modal
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -559,9 +599,13 @@ impl Simulation {
             Stepper::Modal(modal) => {
                 // The Newton matrix only sets the convergence rate, not the answer: its
                 // SE/LPT Jacobians are re-formed when the inputs moved beyond the recompute
-                // tolerances (the correction in it is exact at every input).
+                // tolerances (the correction in it is exact at every input). A reduced-order
+                // load model sets the answer: it is fitted anew at any new Mach, q or α.
                 let changed = !close_inputs(self.inputs, self.stepper_inputs);
-                if changed {
+                let mut reduced = modal.take_reduced_loads();
+                let refit = self.settings.load_model != LoadModel::Exact
+                    && reduced.as_ref().is_none_or(|m| *m.free_stream() != self.fs);
+                if changed || refit {
                     let lin = linearise(
                         &self.model,
                         &self.fs,
@@ -571,13 +615,26 @@ impl Simulation {
                         EquilibriumParams::default(),
                     )
                     .map_err(SimulationError::Equilibrium)?;
-                    *modal = ModalNewmark::new(
-                        &self.model,
-                        modal.params,
-                        Some((&lin.equilibrium.k_aero, &lin.c_aero)),
-                    );
-                    self.stepper_inputs = self.inputs;
+                    if changed {
+                        let evaluations = modal.evaluations;
+                        *modal = ModalNewmark::new(
+                            &self.model,
+                            modal.params,
+                            Some((&lin.equilibrium.k_aero, &lin.c_aero)),
+                        );
+                        modal.evaluations = evaluations;
+                        self.stepper_inputs = self.inputs;
+                    }
+                    if refit {
+                        reduced = reduced_loads(
+                            &self.settings,
+                            &self.model,
+                            &self.fs,
+                            &lin.equilibrium.x,
+                        );
+                    }
                 }
+                modal.set_reduced_loads(reduced);
                 modal.set_delta(delta);
                 modal.set_correction(ops.clone());
                 self.resultants = modal
@@ -623,6 +680,16 @@ impl Simulation {
     /// The correction's operators at the current flight condition.
     fn operators(&self) -> Option<CorrectionOperators> {
         self.correction.as_ref().map(|c| c.operators(&self.fs))
+    }
+
+    /// The reduced-order load model in use (modal formulation with [`LoadModel::Cubic`]
+    /// and a fit within its tolerance), and the sub-iteration's load evaluations so far
+    /// (exact and by the model; None for the other formulations).
+    pub fn load_evaluations(&self) -> Option<(Option<&CubicLoads>, LoadEvaluations)> {
+        match &self.stepper {
+            Stepper::Modal(m) => Some((m.reduced_loads(), m.evaluations)),
+            _ => None,
+        }
     }
 
     /// The lifting-surface correction in use (None with strip aerodynamics).

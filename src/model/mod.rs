@@ -281,6 +281,9 @@ impl FinModel {
             static_temperature: (t > 0.0).then_some(t),
             initial_modal_velocity: self.real(vr::INITIAL_MODAL_VELOCITY),
             perturb_mode: usize::try_from(self.integer(vr::PERTURB_MODE)).unwrap_or(0),
+            // the FMU evaluates the loads exactly (the reduced-order model is the Rust API's
+            // and the CLI's option)
+            load_model: crate::coupling::simulation::LoadModel::Exact,
         })
     }
 
