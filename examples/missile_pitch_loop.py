@@ -4,7 +4,8 @@
     cargo run --release -p fmu-build                # target/fmu/AeroelasticFin.fmu
     cargo build --release -p aerofin-cli            # optional: the steady and LCO cross-checks
     .venv/bin/python examples/missile_pitch_loop.py [--duration 1.0] [--mesh small]
-                     [--thickness 0.003] [--freeplay 0.0] [--fmu target/fmu/AeroelasticFin.fmu]
+                     [--thickness 0.003] [--freeplay 0.0] [--reduced-loads 0]
+                     [--fmu target/fmu/AeroelasticFin.fmu]
                      [--plot examples/missile_pitch_loop.png]
 
 One instance of the AeroelasticFin FMU (FMPy low-level API, fmpy.fmi2.FMU2Slave) is stepped
@@ -167,6 +168,10 @@ def main():
                     help="actuator stiffness k_act [N·m/rad] (default 1000)")
     ap.add_argument("--freeplay", type=float, default=0.0,
                     help="actuator free-play half-width g [rad] (default 0)")
+    ap.add_argument("--reduced-loads", type=float, default=0.0,
+                    help="solver.reduced_loads_tolerance (default 0: exact loads; the incidence changes "
+                         "every step here, so the reduced-order model fitted at the start serves until "
+                         "the command and the exact loads after it)")
     ap.add_argument("--plot", default=os.path.join(HERE, "missile_pitch_loop.png"))
     args = ap.parse_args()
 
@@ -188,6 +193,7 @@ def main():
     fmu.setReal([vr["section.thickness"], vr["hinge.x_root"], vr["mount.hinge_stiffness"],
                  vr["mount.freeplay"]], [args.thickness, HINGE_X, args.stiffness, args.freeplay])
     fmu.setInteger([vr["mount.kind"]], [2])  # Spindle
+    fmu.setReal([vr["solver.reduced_loads_tolerance"]], [args.reduced_loads])
     loop = Loop()
     in_vr = [vr["Mach"], vr["q"], vr["alpha"], vr["delta"]]
     out_vr = [vr[o] for o in OUTPUTS]

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{0023b7d5-1a38-28d8-7d8d-dfdbd93335e5}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{a7939946-4677-9128-65f1-30923974f314}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -383,70 +383,74 @@
       <Enumeration declaredType="PistonDownwash" start="1"/>
     </ScalarVariable>
     <!-- index 74 -->
+    <ScalarVariable name="solver.reduced_loads_tolerance" valueReference="415" description="0: exact SE/LPT loads in the modal sub-iteration; &gt; 0: the reduced-order cubic load model (at most 8 modes), fitted at a held flight condition, with its measured relative error within this value (e.g. 1e-8), exact outside its trust region" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" max="0.01" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 75 -->
     <ScalarVariable name="f[1]" valueReference="500" description="Natural frequency of structural mode 1 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 75 -->
+    <!-- index 76 -->
     <ScalarVariable name="f[2]" valueReference="501" description="Natural frequency of structural mode 2 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 76 -->
+    <!-- index 77 -->
     <ScalarVariable name="f[3]" valueReference="502" description="Natural frequency of structural mode 3 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 77 -->
+    <!-- index 78 -->
     <ScalarVariable name="f[4]" valueReference="503" description="Natural frequency of structural mode 4 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 78 -->
+    <!-- index 79 -->
     <ScalarVariable name="f[5]" valueReference="504" description="Natural frequency of structural mode 5 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 79 -->
+    <!-- index 80 -->
     <ScalarVariable name="f[6]" valueReference="505" description="Natural frequency of structural mode 6 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 80 -->
+    <!-- index 81 -->
     <ScalarVariable name="f[7]" valueReference="506" description="Natural frequency of structural mode 7 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 81 -->
+    <!-- index 82 -->
     <ScalarVariable name="f[8]" valueReference="507" description="Natural frequency of structural mode 8 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 82 -->
+    <!-- index 83 -->
     <ScalarVariable name="f[9]" valueReference="508" description="Natural frequency of structural mode 9 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 83 -->
+    <!-- index 84 -->
     <ScalarVariable name="f[10]" valueReference="509" description="Natural frequency of structural mode 10 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 84 -->
+    <!-- index 85 -->
     <ScalarVariable name="f[11]" valueReference="510" description="Natural frequency of structural mode 11 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 85 -->
+    <!-- index 86 -->
     <ScalarVariable name="f[12]" valueReference="511" description="Natural frequency of structural mode 12 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 86 -->
+    <!-- index 87 -->
     <ScalarVariable name="f[13]" valueReference="512" description="Natural frequency of structural mode 13 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 87 -->
+    <!-- index 88 -->
     <ScalarVariable name="f[14]" valueReference="513" description="Natural frequency of structural mode 14 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 88 -->
+    <!-- index 89 -->
     <ScalarVariable name="f[15]" valueReference="514" description="Natural frequency of structural mode 15 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 90 -->
     <ScalarVariable name="f[16]" valueReference="515" description="Natural frequency of structural mode 16 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 90 -->
+    <!-- index 91 -->
     <ScalarVariable name="mass" valueReference="520" description="Mass of the fin" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
@@ -525,7 +529,6 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
-      <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
@@ -542,6 +545,7 @@
       <Unknown index="88"/>
       <Unknown index="89"/>
       <Unknown index="90"/>
+      <Unknown index="91"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

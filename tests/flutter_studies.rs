@@ -21,7 +21,9 @@ use aerofin::aerodynamics::strip::piston_theory::PistonDownwash;
 use aerofin::aerodynamics::Aerodynamics;
 use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms, D8};
 use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
-use aerofin::coupling::simulation::{Inputs, Simulation, SimulationError, SimulationSettings};
+use aerofin::coupling::simulation::{
+    Inputs, LoadModel, Simulation, SimulationError, SimulationSettings,
+};
 use aerofin::coupling::stability::{
     track, zimmerman_weissenburger, FlutterAnalysis, FlutterParams, FlutterResult,
 };
@@ -178,9 +180,21 @@ fn march(
     v0: f64,
     duration: f64,
 ) -> Result<Response, SimulationError> {
+    march_with(model, q, v0, duration, LoadModel::Exact)
+}
+
+/// [`march`] with the loads of `load_model`.
+fn march_with(
+    model: &Arc<AeroelasticModel>,
+    q: f64,
+    v0: f64,
+    duration: f64,
+    load_model: LoadModel,
+) -> Result<Response, SimulationError> {
     let settings = SimulationSettings {
         initial_modal_velocity: v0,
         perturb_mode: 2,
+        load_model,
         ..Default::default()
     };
     let inputs = Inputs {
@@ -226,7 +240,12 @@ fn march(
 /// A response that leaves the shock-expansion envelope inside the window (its leading-edge
 /// turn detaching the shock) has grown: the fit is then over the window up to that time.
 fn grows(model: &Arc<AeroelasticModel>, q: f64) -> (bool, GrowthRate) {
-    let r = march(model, q, DISTURBANCE, WINDOW.1 + 0.01).expect("simulation");
+    grows_with(model, q, LoadModel::Exact)
+}
+
+/// [`grows`] with the loads of `load_model`.
+fn grows_with(model: &Arc<AeroelasticModel>, q: f64, load_model: LoadModel) -> (bool, GrowthRate) {
+    let r = march_with(model, q, DISTURBANCE, WINDOW.1 + 0.01, load_model).expect("simulation");
     let window = match r.left_envelope {
         Some(t) => {
             assert!(
@@ -306,6 +325,48 @@ fn nonlinear_time_marching_brackets_the_flutter_point() {
     );
     assert!(hi - lo <= 1e3);
     assert!((q_nl - q_lin).abs() <= 0.05 * q_lin);
+}
+
+/// The bracket of [`nonlinear_time_marching_brackets_the_flutter_point`] with the
+/// reduced-order loads (`LoadModel::Cubic`, tolerance 1e−8) and with the exact loads at
+/// every point of the bisection: the same verdicts, the same bracket, the growth rates equal
+/// to 1e−6 of the largest.
+#[test]
+fn reduced_loads_give_the_same_nonlinear_flutter_bracket() {
+    let model = Arc::new(atm());
+    let cubic = LoadModel::Cubic { tolerance: 1e-8 };
+    let (mut lo, mut hi) = (115e3, 125e3);
+    let mut worst = 0.0f64;
+    let mut largest = 0.0f64;
+    let mut compare = |q: f64| {
+        let (up, g) = grows(&model, q);
+        let (up_r, g_r) = grows_with(&model, q, cubic);
+        eprintln!(
+            "q {:.3} kPa: sigma exact {:+.9} 1/s, reduced {:+.9} 1/s",
+            q / 1e3,
+            g.sigma,
+            g_r.sigma
+        );
+        assert_eq!(up, up_r, "q = {q}");
+        worst = worst.max((g.sigma - g_r.sigma).abs());
+        largest = largest.max(g.sigma.abs());
+        up
+    };
+    assert!(!compare(lo) && compare(hi));
+    while hi - lo > 1e3 {
+        let mid = 0.5 * (lo + hi);
+        if compare(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    eprintln!(
+        "bracket {:.2}-{:.2} kPa; largest |sigma difference| {worst:.3e} of {largest:.3e} 1/s",
+        lo / 1e3,
+        hi / 1e3
+    );
+    assert!(worst <= 1e-6 * largest, "{worst} of {largest}");
 }
 
 // ---------------------------------------------------------------------------------------

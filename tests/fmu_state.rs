@@ -235,3 +235,54 @@ fn four_instances_in_four_threads_match_one_alone() {
         assert_eq!(h.join().unwrap(), reference);
     }
 }
+
+/// The reduced-order load model (`solver.reduced_loads_tolerance` > 0) is part of what a
+/// state restores: a state saved after the model was dropped by a new incidence and fitted
+/// again at it continues bitwise in the same instance and, serialised, in a fresh one
+/// (which fits the model of the restored condition again, bit for bit).
+#[test]
+fn reduced_loads_states_continue_bitwise() {
+    let inst = Instance::new("reduced-a");
+    assert_eq!(
+        inst.set_real(
+            &[vr::INITIAL_MODAL_VELOCITY, vr::REDUCED_LOADS_TOLERANCE],
+            &[0.02, 1e-8]
+        ),
+        OK
+    );
+    inst.initialize(None);
+    let unknowns = real_unknowns();
+    let steps = |inst: &Instance, from: usize, to: usize| -> Vec<Vec<u64>> {
+        (from..to)
+            .map(|i| {
+                assert_eq!(
+                    inst.do_step(i as f64 * H, H),
+                    OK,
+                    "{:?}",
+                    inst.log.messages()
+                );
+                bits(&inst.get_real(&unknowns).1)
+            })
+            .collect()
+    };
+    steps(&inst, 0, 10);
+    // a new incidence drops the model; it is fitted again after ~1 560 exact evaluations
+    // (~195 steps of 1 ms)
+    assert_eq!(inst.set_real(&[vr::ALPHA], &[0.7f64.to_radians()]), OK);
+    steps(&inst, 10, 260);
+    let mut s = std::ptr::null_mut();
+    assert_eq!(inst.get_state(&mut s), OK);
+    let (status, bytes) = inst.serialize(s);
+    assert_eq!(status, OK);
+    let expected = steps(&inst, 260, 300);
+    assert_eq!(inst.set_state(s), OK);
+    assert_eq!(steps(&inst, 260, 300), expected);
+
+    let other = Instance::new("reduced-b");
+    let mut s2 = std::ptr::null_mut();
+    assert_eq!(other.deserialize(&bytes, &mut s2), OK);
+    assert_eq!(other.set_state(s2), OK);
+    assert_eq!(steps(&other, 260, 300), expected);
+    assert_eq!(other.free_state(&mut s2), OK);
+    assert_eq!(inst.free_state(&mut s), OK);
+}

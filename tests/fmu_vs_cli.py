@@ -151,9 +151,12 @@ cols = ["time"] + [f"x{k}" for k in range(1, n_modes + 1)] + TIP + LOADS
 fmu_names = ["time"] + xs + TIP + LOADS
 
 
-def history(formulation, fmi_value, duration, dt=DT):
-    """FMU vs CLI at internal step dt (0: the default T_min/pi^2), output every 5 steps."""
-    csv = os.path.join(tmp, f"{formulation}.csv")
+def history(formulation, fmi_value, duration, dt=DT, reduced=0.0):
+    """FMU vs CLI at internal step dt (0: the default T_min/pi^2), output every 5 steps;
+    `reduced` > 0: the reduced-order loads with that tolerance (FMU parameter
+    solver.reduced_loads_tolerance, CLI --reduced-loads). Returns the worst difference and
+    the FMU's result."""
+    csv = os.path.join(tmp, f"{formulation}-{reduced}.csv")
     if dt == 0.0:
         # The default step, as the CLI reports it (the same formula runs in the FMU).
         probe = json.loads(cli("simulate", *cond, "--duration", "1e-6", "--out", csv, "--json"))
@@ -163,12 +166,14 @@ def history(formulation, fmi_value, duration, dt=DT):
     t0 = time.time()
     r = fmpy.simulate_fmu(FMU, stop_time=duration, output_interval=interval,
                           start_values={**params, "solver.dt": dt, "solver.formulation": fmi_value,
-                                        "solver.initial_modal_velocity": PERTURB},
+                                        "solver.initial_modal_velocity": PERTURB,
+                                        "solver.reduced_loads_tolerance": reduced},
                           output=xs + TIP + LOADS)
     t_fmu = time.time() - t0
     t0 = time.time()
     cli("simulate", *cond, "--duration", repr(duration), "--dt", repr(dt), "--output-interval", repr(interval),
-        "--formulation", formulation, "--perturb-velocity", repr(PERTURB), "--out", csv)
+        "--formulation", formulation, "--perturb-velocity", repr(PERTURB), "--out", csv,
+        *(["--reduced-loads", repr(reduced)] if reduced > 0 else []))
     t_cli = time.time() - t0
     c = np.genfromtxt(csv, delimiter=",", names=True)
     assert list(c.dtype.names) == cols, c.dtype.names
@@ -182,17 +187,28 @@ def history(formulation, fmi_value, duration, dt=DT):
         if e > worst:
             worst, worst_col = e, cc
     amp = np.max(np.abs(c["tip_deflection"] - c["tip_deflection"][0]))
-    check(f"{formulation}, dt = {interval / 5:.6g} s, {duration} s, {len(c)} rows (worst column {worst_col or '-'}; bitwise identical: "
+    label = f"{formulation}{', reduced-order loads ' + repr(reduced) if reduced > 0 else ''}"
+    check(f"{label}, dt = {interval / 5:.6g} s, {duration} s, {len(c)} rows (worst column {worst_col or '-'}; bitwise identical: "
           f"{bitwise}; FMPy {t_fmu:.1f} s, CLI {t_cli:.1f} s; tip oscillation {amp * 1e3:.3f} mm)", worst, 1e-9)
-    return worst
+    return worst, r
 
 
-b = {
-    "modal": history("modal", 1, DURATION),
-    "modal (default dt)": history("modal", 1, 0.05, dt=0.0),
-    "linearised": history("linearised", 3, min(DURATION, 0.1)),
-    "full-order": history("full-order", 2, 0.01),
-}
+b, runs = {}, {}
+for key, args in [("modal", ("modal", 1, DURATION)),
+                  ("modal (default dt)", ("modal", 1, 0.05, 0.0)),
+                  ("modal, reduced-order loads", ("modal", 1, DURATION, DT, 1e-8)),
+                  ("linearised", ("linearised", 3, min(DURATION, 0.1))),
+                  ("full-order", ("full-order", 2, 0.01))]:
+    b[key], runs[key] = history(*args)
+# The reduced-order loads against the exact ones (both FMU runs): each output column's
+# largest difference relative to its largest magnitude.
+exact_run, reduced_run = runs["modal"], runs["modal, reduced-order loads"]
+differences = {k: float(np.max(np.abs(np.asarray(reduced_run[k], float) - np.asarray(exact_run[k], float)))
+                       / max(np.max(np.abs(np.asarray(exact_run[k], float))), 1e-300))
+               for k in xs + TIP + LOADS}
+worst_key = max(differences, key=differences.get)
+check(f"modal: reduced-order loads (tolerance 1e-8) vs exact loads, the FMU's outputs (worst column {worst_key}; "
+      f"tip_deflection {differences['tip_deflection']:.1e}, CN {differences['CN']:.1e})", differences[worst_key], 1e-6)
 
 # (c) incidence step as an input signal.
 print("(c) incidence step 1 -> 2 deg at t = 0.05 s as an FMPy input signal")

@@ -46,6 +46,11 @@ const POINTS_PER_TERM: usize = 2;
 /// Independent points on which the error is measured.
 const CHECK_POINTS: usize = 200;
 
+/// Most modes the model is fitted for: 8 modes are 16 variables, 969 terms, 2 138 exact
+/// evaluations and a 1 938 × 969 least-squares solve (the cost grows as n⁶; 16 modes would
+/// need 6 545 terms and a 0.7 GB matrix).
+pub const MAX_MODES: usize = 8;
+
 /// The first trust radius of [`CubicLoads::fit`] \[rad of local incidence\] (0.57°), and
 /// its most fits.
 const INITIAL_RADIUS: f64 = 0.01;
@@ -54,6 +59,11 @@ pub const RADIUS_TRIALS: usize = 3;
 /// Number of terms of a polynomial of total degree ≤ 3 in `dim` variables, (dim + 3 choose 3).
 pub fn cubic_terms(dim: usize) -> usize {
     (dim + 1) * (dim + 2) * (dim + 3) / 6
+}
+
+/// Exact load evaluations of one fit in `dim` variables: two per term and the check points.
+pub fn fit_evaluations(dim: usize) -> usize {
+    POINTS_PER_TERM * cubic_terms(dim) + CHECK_POINTS
 }
 
 /// The monomial basis 1, z_i, z_i z_j (i ≤ j), z_i z_j z_k (i ≤ j ≤ k) of `dim` variables:
@@ -251,7 +261,11 @@ pub struct CubicLoads {
     hinge_x: f64,
     /// The flight condition of the fit.
     fs: FreeStream,
-    /// Scratch: normalised coordinates, monomials, outputs.
+}
+
+/// Scratch space of [`CubicLoads::evaluate`]: normalised coordinates, monomials, outputs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CubicScratch {
     z: Vec<f64>,
     m: Vec<f64>,
     out: Vec<f64>,
@@ -300,8 +314,6 @@ impl CubicLoads {
             out[n..].copy_from_slice(&[r.normal_force, r.axial_force, r.pitching_moment]);
             Ok(())
         })?;
-        let terms = fit.basis.len();
-        let outputs = fit.outputs;
         Ok(Self {
             fit,
             centre: centre.to_vec(),
@@ -309,10 +321,16 @@ impl CubicLoads {
             radius,
             hinge_x: model.aero.hinge_x,
             fs: *fs,
-            z: vec![0.0; 2 * n],
-            m: vec![0.0; terms],
-            out: vec![0.0; outputs],
         })
+    }
+
+    /// Scratch space for [`CubicLoads::evaluate`].
+    pub fn scratch(&self) -> CubicScratch {
+        CubicScratch {
+            z: vec![0.0; 2 * self.centre.len()],
+            m: vec![0.0; self.fit.basis.len()],
+            out: vec![0.0; self.fit.outputs],
+        }
     }
 
     /// The measured error: the largest of that of the generalised forces (relative to the
@@ -328,20 +346,30 @@ impl CubicLoads {
     }
 
     /// The model of the largest trust radius (from 0.01 rad, at most [`RADIUS_TRIALS`] fits,
-    /// each radius scaled by min(2, 0.9 (tolerance/error)^¼) from the last: the error of a
-    /// cubic grows as r⁴) whose measured error is within `tolerance`; None if no fit
-    /// reaches it or the loads leave the envelope in the trust region (the caller keeps
-    /// the exact loads).
+    /// each radius scaled by min(2, 0.9 (tolerance/error)^¼) from the last, the error of a
+    /// cubic growing as r⁴, or halved where the exact loads leave the shock-expansion
+    /// envelope inside the region) whose measured error is within `tolerance`; None if no
+    /// fit reaches it, or if the fin has more than [`MAX_MODES`] modes (the caller keeps the
+    /// exact loads).
     pub fn fit(
         model: &AeroelasticModel,
         fs: &FreeStream,
         centre: &[f64],
         tolerance: f64,
     ) -> Option<Self> {
+        if model.mode_count() > MAX_MODES {
+            return None;
+        }
         let mut radius = INITIAL_RADIUS;
         let mut best: Option<Self> = None;
         for _ in 0..RADIUS_TRIALS {
-            let fit = Self::new(model, fs, centre, radius).ok()?;
+            let Ok(fit) = Self::new(model, fs, centre, radius) else {
+                if best.is_some() {
+                    break;
+                }
+                radius *= 0.5;
+                continue;
+            };
             let e = fit.error();
             let factor = if e > 0.0 {
                 (0.9 * (tolerance / e).powf(0.25)).min(2.0)
@@ -363,24 +391,31 @@ impl CubicLoads {
 
     /// The model's Q(x, ẋ) into `q` and its resultants, or None (q untouched) when (x, ẋ)
     /// lies outside the trust region. Allocation-free.
-    pub fn evaluate(&mut self, x: &[f64], v: &[f64], q: &mut [f64]) -> Option<Resultants<f64>> {
+    pub fn evaluate(
+        &self,
+        x: &[f64],
+        v: &[f64],
+        scratch: &mut CubicScratch,
+        q: &mut [f64],
+    ) -> Option<Resultants<f64>> {
         let n = self.centre.len();
+        let s = scratch;
         let mut norm = 0.0;
         for k in 0..n {
             let (a, b) = (
                 (x[k] - self.centre[k]) * self.inv_scale[k],
                 v[k] * self.inv_scale[n + k],
             );
-            self.z[k] = a;
-            self.z[n + k] = b;
+            s.z[k] = a;
+            s.z[n + k] = b;
             norm += a * a + b * b;
         }
         if norm.is_nan() || norm > 1.0 {
             return None;
         }
-        self.fit.evaluate(&self.z, &mut self.m, &mut self.out);
-        q.copy_from_slice(&self.out[..n]);
-        let [fz, fx, my] = [self.out[n], self.out[n + 1], self.out[n + 2]];
+        self.fit.evaluate(&s.z, &mut s.m, &mut s.out);
+        q.copy_from_slice(&s.out[..n]);
+        let [fz, fx, my] = [s.out[n], s.out[n + 1], s.out[n + 2]];
         Some(Resultants {
             normal_force: fz,
             axial_force: fx,
@@ -429,7 +464,8 @@ mod tests {
     fn the_atm_fit_keeps_its_measured_error_and_its_order() {
         let (model, fs, centre) = atm();
         let n = model.mode_count();
-        let mut big = CubicLoads::new(&model, &fs, &centre, 0.01).unwrap();
+        let big = CubicLoads::new(&model, &fs, &centre, 0.01).unwrap();
+        let mut scratch = big.scratch();
         let small = CubicLoads::new(&model, &fs, &centre, 0.005).unwrap();
         let ratio = big.error() / small.error();
         assert!(
@@ -449,7 +485,7 @@ mod tests {
                 x[k] = centre[k] + z[k] / big.inv_scale[k];
                 v[k] = z[n + k] / big.inv_scale[n + k];
             }
-            big.evaluate(&x, &v, &mut q).expect("inside");
+            big.evaluate(&x, &v, &mut scratch, &mut q).expect("inside");
             model.modal_loads(&fs, &x, &v, &mut ws).unwrap();
             for (a, b) in q.iter().zip(&ws.q) {
                 worst = worst.max((a - b).abs());
@@ -465,12 +501,12 @@ mod tests {
         x.copy_from_slice(&centre);
         x[0] += 1.01 / big.inv_scale[0];
         v.iter_mut().for_each(|v| *v = 0.0);
-        assert!(big.evaluate(&x, &v, &mut q).is_none());
+        assert!(big.evaluate(&x, &v, &mut scratch, &mut q).is_none());
     }
 
-    /// End to end: 0.1 s of the clamped ATM wing with exact and with reduced-order loads,
-    /// in an oscillation of 0.5 mm at the tip (mostly inside the trust region) and of 12 mm
-    /// (mostly outside: the fallback): the same response within the coupling tolerance's order.
+    /// End to end: 0.5 s of the clamped ATM wing with exact and with reduced-order loads
+    /// (fitted at the start), in an oscillation of 0.5 mm at the tip (inside the trust
+    /// region) and of ~10 mm (outside: the fallback): the same response within the coupling tolerance's order.
     #[test]
     fn reduced_loads_follow_the_exact_path() {
         let inputs = Inputs {
@@ -479,7 +515,7 @@ mod tests {
             alpha: 0.5f64.to_radians(),
             delta: 0.0,
         };
-        for (v0, mostly_reduced) in [(0.08, true), (2.0, false)] {
+        for (v0, inside) in [(0.08, true), (2.0, false)] {
             let run = |load_model| {
                 let settings = SimulationSettings {
                     initial_modal_velocity: v0,
@@ -488,22 +524,69 @@ mod tests {
                 };
                 let mut sim = Simulation::new(&Fin::default(), settings, inputs).unwrap();
                 let mut tip = Vec::new();
-                for _ in 0..100 {
+                for _ in 0..500 {
                     sim.advance(1e-3).unwrap();
                     tip.push(sim.outputs().tip_deflection);
                 }
-                (tip, sim.load_evaluations().unwrap().1)
+                let (model, count) = sim.load_evaluations().unwrap();
+                (tip, count, model.is_some())
             };
-            let (exact, _) = run(LoadModel::Exact);
-            let (reduced, count) = run(LoadModel::Cubic { tolerance: 1e-8 });
+            let (exact, _, _) = run(LoadModel::Exact);
+            let (reduced, count, fitted) = run(LoadModel::Cubic { tolerance: 1e-8 });
+            assert!(fitted);
             let scale = exact.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             let diff = exact
                 .iter()
                 .zip(&reduced)
                 .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
             assert!(diff <= 1e-9 * scale, "v0 {v0}: {diff:e} of {scale:e}");
-            assert_eq!(count.reduced > count.exact, mostly_reduced, "{count:?}");
+            let share = count.reduced as f64 / (count.exact + count.reduced) as f64;
+            assert_eq!(share > 0.9, inside, "{count:?}");
+            assert_eq!(share < 0.5, !inside, "{count:?}");
         }
+    }
+
+    /// The fit policy of `LoadModel::Cubic`: fitted at the start; a new incidence drops the
+    /// model and it is fitted again once the sub-iteration has spent one fit's worth of
+    /// exact evaluations at it; a new actuator command keeps it.
+    #[test]
+    fn a_new_condition_is_fitted_after_one_fits_worth_of_exact_evaluations() {
+        let inputs = Inputs {
+            mach: 2.51,
+            q: 50e3,
+            alpha: 0.5f64.to_radians(),
+            delta: 0.0,
+        };
+        let settings = SimulationSettings {
+            initial_modal_velocity: 0.02,
+            load_model: LoadModel::Cubic { tolerance: 1e-8 },
+            ..SimulationSettings::default()
+        };
+        let mut sim = Simulation::new(&Fin::default(), settings, inputs).unwrap();
+        let fitted = |sim: &Simulation| sim.load_evaluations().unwrap().0.is_some();
+        assert!(fitted(&sim));
+        sim.advance(0.01).unwrap();
+        sim.set_inputs(Inputs {
+            alpha: 0.7f64.to_radians(),
+            ..inputs
+        })
+        .unwrap();
+        assert!(!fitted(&sim));
+        let exact_at_change = sim.load_evaluations().unwrap().1.exact;
+        let due = crate::coupling::simulation::fit_evaluations(6);
+        while sim.load_evaluations().unwrap().1.exact - exact_at_change < due {
+            assert!(!fitted(&sim));
+            sim.advance(1e-3).unwrap();
+        }
+        assert!(fitted(&sim));
+        let before = sim.load_evaluations().unwrap().0.unwrap().clone();
+        sim.set_inputs(Inputs {
+            alpha: 0.7f64.to_radians(),
+            delta: 0.01,
+            ..inputs
+        })
+        .unwrap();
+        assert_eq!(sim.load_evaluations().unwrap().0, Some(&before));
     }
 
     #[test]

@@ -54,13 +54,14 @@ use super::actuator::{crossing_fraction, Contact, DeadZone};
 use super::aeroelastic::ModalMount;
 use super::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
 use super::correction::{CorrectionOperators, RESULTANT_ROWS};
-use super::cubic_loads::CubicLoads;
+use super::cubic_loads::{CubicLoads, CubicScratch};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
 use nalgebra::DMatrix;
 use std::fmt;
+use std::sync::Arc;
 
 /// Newmark parameters γ_N, β_N (average acceleration).
 pub const GAMMA_N: f64 = 0.5;
@@ -265,7 +266,8 @@ pub struct ModalNewmark {
     rate: f64,
     /// The reduced-order load model at the flight condition, if any (the sub-iteration's
     /// loads inside its trust region; the exact loads outside).
-    reduced: Option<Box<CubicLoads>>,
+    reduced: Option<Arc<CubicLoads>>,
+    reduced_scratch: CubicScratch,
     /// Load evaluations of the sub-iteration so far: exact, and by the reduced-order model.
     pub evaluations: LoadEvaluations,
 }
@@ -323,6 +325,7 @@ impl ModalNewmark {
             force: Vec::new(),
             rate: 1.0,
             reduced: None,
+            reduced_scratch: CubicScratch::default(),
             evaluations: LoadEvaluations::default(),
         };
         s.reform();
@@ -357,18 +360,14 @@ impl ModalNewmark {
 
     /// Sets (or with None removes) the reduced-order load model of the sub-iteration; it
     /// must belong to the flight condition the stepper is stepped at.
-    pub fn set_reduced_loads(&mut self, model: Option<CubicLoads>) {
-        self.reduced = model.map(Box::new);
+    pub fn set_reduced_loads(&mut self, model: Option<Arc<CubicLoads>>) {
+        self.reduced_scratch = model.as_ref().map(|m| m.scratch()).unwrap_or_default();
+        self.reduced = model;
     }
 
     /// The reduced-order load model, if any.
-    pub fn reduced_loads(&self) -> Option<&CubicLoads> {
-        self.reduced.as_deref()
-    }
-
-    /// Removes and returns the reduced-order load model.
-    pub fn take_reduced_loads(&mut self) -> Option<CubicLoads> {
-        self.reduced.take().map(|b| *b)
+    pub fn reduced_loads(&self) -> Option<&Arc<CubicLoads>> {
+        self.reduced.as_ref()
     }
 
     /// The correction operators, if any.
@@ -695,10 +694,14 @@ impl ModalNewmark {
                 (self.next.u[i], self.next.v[i]) =
                     kinematics(dt, state.u[i], state.v[i], state.a[i], self.next.a[i]);
             }
-            let reduced = self
-                .reduced
-                .as_mut()
-                .and_then(|m| m.evaluate(&self.next.u, &self.next.v, &mut self.ws.q));
+            let reduced = self.reduced.as_ref().and_then(|m| {
+                m.evaluate(
+                    &self.next.u,
+                    &self.next.v,
+                    &mut self.reduced_scratch,
+                    &mut self.ws.q,
+                )
+            });
             let r = match reduced {
                 Some(r) => {
                     self.evaluations.reduced += 1;

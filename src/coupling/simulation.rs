@@ -12,7 +12,7 @@ use super::aeroelastic::{AeroelasticModel, ModalTerms};
 use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
 use super::cubic_loads::CubicLoads;
 use super::equilibrium::{
-    full_equilibrium, modal_coordinates, EquilibriumError, EquilibriumParams,
+    full_equilibrium, modal_coordinates, modal_equilibrium, EquilibriumError, EquilibriumParams,
 };
 use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
 use super::lti::LtiStepper;
@@ -57,10 +57,16 @@ pub enum LoadModel {
     #[default]
     Exact,
     /// The reduced-order cubic model of [`super::cubic_loads`], fitted about the static
-    /// equilibrium at each flight condition (Mach, q, α) with its measured error within
+    /// equilibrium of a flight condition (Mach, q, α) with its measured error within
     /// `tolerance` (relative to the largest loads in its trust region), the exact loads
-    /// outside the trust region. For held flight conditions: a new Mach, q or α fits a new
-    /// model (~0.1–0.4 s).
+    /// outside the trust region. A fit costs [`fit_evaluations`] exact evaluations and up
+    /// to [`super::cubic_loads::RADIUS_TRIALS`] least-squares solves (0.1–0.4 s for 6
+    /// modes). The model is fitted when the simulation is built (its cost is part of the
+    /// set-up) and, after a new Mach, q or α (which drops it; the actuator command δ does
+    /// not), once the sub-iteration has spent one fit's worth of exact evaluations at the
+    /// new condition (a held condition: after ~0.2 s of simulated time; a condition that
+    /// changes every communication step is never fitted again and costs nothing extra), so
+    /// that fitting never costs more than it could have saved.
     Cubic { tolerance: f64 },
 }
 
@@ -276,21 +282,57 @@ pub struct Simulation {
     /// The lifting-surface correction at the Mach number it was built for (None with strip
     /// aerodynamics); rebuilt when Mach moves beyond [`FLUTTER_MACH_TOLERANCE`].
     correction: Option<Arc<ModalCorrection>>,
+    /// When to fit the reduced-order load model, and what was fitted.
+    reduced: ReducedLoads,
 }
 
-/// The reduced-order load model of `settings` at `fs` about the equilibrium `centre`
-/// (None: exact loads, by the settings or because no fit reaches the tolerance).
-fn reduced_loads(
-    settings: &SimulationSettings,
+/// Exact load evaluations that one fit of the reduced-order load model of `n` modes makes
+/// (its first trust radius; [`CubicLoads::fit`] makes up to
+/// [`super::cubic_loads::RADIUS_TRIALS`]): the exact evaluations at one flight condition
+/// after which [`LoadModel::Cubic`] fits.
+pub fn fit_evaluations(n: usize) -> u64 {
+    super::cubic_loads::fit_evaluations(2 * n) as u64
+}
+
+/// The reduced-order load model at `fs` about the static equilibrium (from the undeformed
+/// fin: the same condition gives the same model bit for bit) at actuator command `delta`
+/// with the correction `ops`; None if the equilibrium or no fit within `tolerance` exists.
+fn fit_reduced_loads(
     model: &AeroelasticModel,
     fs: &FreeStream,
-    centre: &[f64],
-) -> Option<CubicLoads> {
-    match settings.load_model {
-        LoadModel::Cubic { tolerance } if fs.dynamic_pressure > 0.0 => {
-            CubicLoads::fit(model, fs, centre, tolerance)
+    ops: Option<&CorrectionOperators>,
+    delta: f64,
+    tolerance: f64,
+) -> Option<Arc<CubicLoads>> {
+    let terms = ModalTerms {
+        correction: ops,
+        delta,
+        actuator_stiffness: None,
+    };
+    let zeros = vec![0.0; model.mode_count()];
+    let eq = modal_equilibrium(model, fs, terms, &zeros, EquilibriumParams::default()).ok()?;
+    CubicLoads::fit(model, fs, &eq.x, tolerance).map(Arc::new)
+}
+
+/// The bookkeeping of [`LoadModel::Cubic`]: when to fit (its docs) and what was fitted.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct ReducedLoads {
+    /// (Mach, q, α) of the current flight condition and the sub-iteration's exact
+    /// evaluations when it was set.
+    condition: (f64, f64, f64),
+    exact_at_condition: u64,
+    /// None: not fitted yet at the condition; Some(Some(δ)): fitted, about the equilibrium
+    /// at actuator command δ; Some(None): tried, no fit within the tolerance.
+    fit: Option<Option<f64>>,
+}
+
+impl ReducedLoads {
+    fn at(inputs: Inputs, exact: u64) -> Self {
+        Self {
+            condition: (inputs.mach, inputs.q, inputs.alpha),
+            exact_at_condition: exact,
+            fit: None,
         }
-        _ => None,
     }
 }
 
@@ -463,7 +505,6 @@ impl Simulation {
                     ModalNewmark::new(&model, params, Some((&lin.equilibrium.k_aero, &lin.c_aero)))
                         .with_correction(ops.clone());
                 modal.set_delta(inputs.delta);
-                modal.set_reduced_loads(reduced_loads(&settings, &model, &fs, &lin.equilibrium.x));
                 let resultants = modal
                     .initial_acceleration(&model, &fs, &mut state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
@@ -508,6 +549,18 @@ impl Simulation {
                 (state, Stepper::Full(Box::new(full)), resultants)
             }
         };
+        let mut reduced = ReducedLoads::at(inputs, 0);
+        let mut stepper = stepper;
+        if let (LoadModel::Cubic { tolerance }, Stepper::Modal(m)) =
+            (settings.load_model, &mut stepper)
+        {
+            // at the start: the fit's cost falls into the set-up, not into a step
+            if fs.dynamic_pressure > 0.0 {
+                let fit = fit_reduced_loads(&model, &fs, ops.as_ref(), inputs.delta, tolerance);
+                reduced.fit = Some(fit.is_some().then_some(inputs.delta));
+                m.set_reduced_loads(fit);
+            }
+        }
         Ok(Self {
             model,
             settings,
@@ -522,6 +575,7 @@ impl Simulation {
             stepper_inputs: inputs,
             stability: None,
             correction,
+            reduced,
         })
     }
 
@@ -600,12 +654,10 @@ impl Simulation {
                 // The Newton matrix only sets the convergence rate, not the answer: its
                 // SE/LPT Jacobians are re-formed when the inputs moved beyond the recompute
                 // tolerances (the correction in it is exact at every input). A reduced-order
-                // load model sets the answer: it is fitted anew at any new Mach, q or α.
+                // load model sets the answer: a new Mach, q or α drops it.
                 let changed = !close_inputs(self.inputs, self.stepper_inputs);
-                let mut reduced = modal.take_reduced_loads();
-                let refit = self.settings.load_model != LoadModel::Exact
-                    && reduced.as_ref().is_none_or(|m| *m.free_stream() != self.fs);
-                if changed || refit {
+                let kept = modal.reduced_loads().cloned();
+                if changed {
                     let lin = linearise(
                         &self.model,
                         &self.fs,
@@ -615,26 +667,22 @@ impl Simulation {
                         EquilibriumParams::default(),
                     )
                     .map_err(SimulationError::Equilibrium)?;
-                    if changed {
-                        let evaluations = modal.evaluations;
-                        *modal = ModalNewmark::new(
-                            &self.model,
-                            modal.params,
-                            Some((&lin.equilibrium.k_aero, &lin.c_aero)),
-                        );
-                        modal.evaluations = evaluations;
-                        self.stepper_inputs = self.inputs;
-                    }
-                    if refit {
-                        reduced = reduced_loads(
-                            &self.settings,
-                            &self.model,
-                            &self.fs,
-                            &lin.equilibrium.x,
-                        );
-                    }
+                    let evaluations = modal.evaluations;
+                    *modal = ModalNewmark::new(
+                        &self.model,
+                        modal.params,
+                        Some((&lin.equilibrium.k_aero, &lin.c_aero)),
+                    );
+                    modal.evaluations = evaluations;
+                    self.stepper_inputs = self.inputs;
                 }
-                modal.set_reduced_loads(reduced);
+                let condition = (self.inputs.mach, self.inputs.q, self.inputs.alpha);
+                if condition == self.reduced.condition {
+                    modal.set_reduced_loads(kept);
+                } else {
+                    self.reduced = ReducedLoads::at(self.inputs, modal.evaluations.exact);
+                    modal.set_reduced_loads(None);
+                }
                 modal.set_delta(delta);
                 modal.set_correction(ops.clone());
                 self.resultants = modal
@@ -687,7 +735,7 @@ impl Simulation {
     /// (exact and by the model; None for the other formulations).
     pub fn load_evaluations(&self) -> Option<(Option<&CubicLoads>, LoadEvaluations)> {
         match &self.stepper {
-            Stepper::Modal(m) => Some((m.reduced_loads(), m.evaluations)),
+            Stepper::Modal(m) => Some((m.reduced_loads().map(|m| &**m), m.evaluations)),
             _ => None,
         }
     }
@@ -815,7 +863,33 @@ impl Simulation {
                 error: StepError::NonFinite,
             });
         }
+        self.fit_loads_when_due();
         Ok(())
+    }
+
+    /// Fits the reduced-order load model ([`LoadModel::Cubic`]) once the sub-iteration has
+    /// spent [`fit_evaluations`] exact evaluations at the flight condition.
+    fn fit_loads_when_due(&mut self) {
+        let LoadModel::Cubic { tolerance } = self.settings.load_model else {
+            return;
+        };
+        let Stepper::Modal(m) = &self.stepper else {
+            return;
+        };
+        let spent = m.evaluations.exact - self.reduced.exact_at_condition;
+        if self.reduced.fit.is_some()
+            || self.fs.dynamic_pressure == 0.0
+            || spent < fit_evaluations(self.model.mode_count())
+        {
+            return;
+        }
+        let delta = self.inputs.delta;
+        let ops = self.operators();
+        let fit = fit_reduced_loads(&self.model, &self.fs, ops.as_ref(), delta, tolerance);
+        self.reduced.fit = Some(fit.is_some().then_some(delta));
+        if let Stepper::Modal(m) = &mut self.stepper {
+            m.set_reduced_loads(fit);
+        }
     }
 
     /// Modal coordinates of the current state.
@@ -1052,6 +1126,22 @@ impl Simulation {
                 } else {
                     out.push(0.0);
                 }
+                let r = &self.reduced;
+                let (code, delta) = match r.fit {
+                    None => (0.0, 0.0),
+                    Some(Some(d)) => (1.0, d),
+                    Some(None) => (2.0, 0.0),
+                };
+                out.extend([
+                    m.evaluations.exact as f64,
+                    m.evaluations.reduced as f64,
+                    r.exact_at_condition as f64,
+                    r.condition.0,
+                    r.condition.1,
+                    r.condition.2,
+                    code,
+                    delta,
+                ]);
             }
             Stepper::Full(f) => out.push(f.params.dt),
             Stepper::Linear(l) => {
@@ -1148,6 +1238,7 @@ impl Simulation {
         if !(dt.is_finite() && dt > 0.0) {
             return Err("simulation state has an invalid time step");
         }
+        let mut reduced = self.reduced;
         let stepper = match &self.stepper {
             Stepper::Modal(m) => {
                 let rate = take(1)?[0];
@@ -1165,9 +1256,46 @@ impl Simulation {
                     params,
                     jac.as_ref().map(|(a, b)| (a.as_slice(), b.as_slice())),
                 )
-                .with_correction(ops);
+                .with_correction(ops.clone());
                 stepper.set_rate(rate);
                 stepper.set_delta(inputs.delta);
+                let r = take(8)?;
+                let count = |v: f64| {
+                    (v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53))
+                        .then_some(v as u64)
+                        .ok_or("simulation state has an invalid load evaluation count")
+                };
+                stepper.evaluations = LoadEvaluations {
+                    exact: count(r[0])?,
+                    reduced: count(r[1])?,
+                };
+                let fit = match r[6] {
+                    0.0 => None,
+                    1.0 => Some(Some(r[7])),
+                    2.0 => Some(None),
+                    _ => return Err("simulation state has an invalid reduced-load status"),
+                };
+                reduced = ReducedLoads {
+                    condition: (r[3], r[4], r[5]),
+                    exact_at_condition: count(r[2])?,
+                    fit,
+                };
+                if let (Some(Some(delta)), LoadModel::Cubic { tolerance }) =
+                    (fit, self.settings.load_model)
+                {
+                    // the model of this state's condition: this simulation's own if it is
+                    // that one, else fitted again (the same model bit for bit)
+                    let own = m
+                        .reduced_loads()
+                        .filter(|own| *own.free_stream() == fs && self.reduced.fit == fit)
+                        .cloned();
+                    let model = match own {
+                        Some(own) => own,
+                        None => fit_reduced_loads(&self.model, &fs, ops.as_ref(), delta, tolerance)
+                            .ok_or("simulation state: the reduced-order load model cannot be fitted again")?,
+                    };
+                    stepper.set_reduced_loads(Some(model));
+                }
                 Stepper::Modal(stepper)
             }
             Stepper::Full(f) => {
@@ -1208,6 +1336,7 @@ impl Simulation {
             stepper_inputs,
             stability,
             correction,
+            reduced,
             ..self.clone()
         };
         Ok(())

@@ -76,7 +76,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 /// Format version of the model's part of a serialised FMU state.
-const STATE_VERSION: u8 = 2;
+const STATE_VERSION: u8 = 3;
 
 /// Tip deflection, in multiples of `section.thickness`, beyond which the linear
 /// (small-deflection) plate model is considered outside its validity; crossing it is logged
@@ -281,9 +281,10 @@ impl FinModel {
             static_temperature: (t > 0.0).then_some(t),
             initial_modal_velocity: self.real(vr::INITIAL_MODAL_VELOCITY),
             perturb_mode: usize::try_from(self.integer(vr::PERTURB_MODE)).unwrap_or(0),
-            // the FMU evaluates the loads exactly (the reduced-order model is the Rust API's
-            // and the CLI's option)
-            load_model: crate::coupling::simulation::LoadModel::Exact,
+            load_model: match self.real(vr::REDUCED_LOADS_TOLERANCE) {
+                t if t > 0.0 => crate::coupling::simulation::LoadModel::Cubic { tolerance: t },
+                _ => crate::coupling::simulation::LoadModel::Exact,
+            },
         })
     }
 
@@ -491,6 +492,42 @@ impl FinModel {
     }
 }
 
+/// Logs (category logEvents) the reduced-order load model the simulation has just fitted
+/// (`solver.reduced_loads_tolerance` > 0), if any.
+fn log_reduced_loads(sim: &Simulation, log: &mut dyn Logger) {
+    let requested = sim.settings().load_model != crate::coupling::simulation::LoadModel::Exact;
+    if let (true, Some((None, _))) = (requested, sim.load_evaluations()) {
+        log.log(
+            LogCategory::Events,
+            &format!(
+                "t = {} s: no reduced-order load model at this flight condition (no fit within \
+                 solver.reduced_loads_tolerance, or more than {} modes): exact loads",
+                sim.time(),
+                crate::coupling::cubic_loads::MAX_MODES
+            ),
+        );
+    }
+    if let Some((Some(m), e)) = sim.load_evaluations() {
+        let fs = m.free_stream();
+        log.log(
+            LogCategory::Events,
+            &format!(
+                "t = {} s: reduced-order load model fitted at Mach {}, q {} Pa, alpha {} rad: \
+                 trust radius {:.3e} rad of local incidence, measured error {:.2e}; load \
+                 evaluations so far {} exact, {} reduced-order",
+                sim.time(),
+                fs.mach,
+                fs.dynamic_pressure,
+                fs.alpha,
+                m.radius,
+                m.error(),
+                e.exact,
+                e.reduced
+            ),
+        );
+    }
+}
+
 impl CoSimModel for FinModel {
     const TRANSACTIONAL_STEP: bool = true;
 
@@ -637,6 +674,7 @@ impl CoSimModel for FinModel {
                         sim.dt()
                     ),
                 );
+                log_reduced_loads(sim, log);
             }
         }
         Ok(())
@@ -660,7 +698,15 @@ impl CoSimModel for FinModel {
         }
         // Transactional: on error (outputs that would not be finite included) the
         // simulation is at the last good communication point.
+        let fitted = |sim: &Simulation| {
+            sim.load_evaluations()
+                .and_then(|(m, _)| m.map(|m| m as *const _))
+        };
+        let before = fitted(sim);
         sim.advance(h).map_err(step_error)?;
+        if fitted(sim).is_some() && fitted(sim) != before {
+            log_reduced_loads(sim, log);
+        }
         let outputs = sim.outputs();
         self.check_validity(&outputs, log);
         self.outputs = Some(outputs);

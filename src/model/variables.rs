@@ -136,6 +136,8 @@ pub mod vr {
     pub const LAG_TERMS: ValueReference = 413;
     /// Parameter `solver.piston_downwash` (Enumeration `PistonDownwash`).
     pub const PISTON_DOWNWASH: ValueReference = 414;
+    /// Parameter `solver.reduced_loads_tolerance`.
+    pub const REDUCED_LOADS_TOLERANCE: ValueReference = 415;
 
     /// Calculated parameter `f[1]`; `f[i]` is `F_FIRST + i - 1` for `i` in `1..=MAX_MODES`.
     pub const F_FIRST: ValueReference = 500;
@@ -720,6 +722,17 @@ pub static VARIABLES: &[Variable] = &[
         "Steady downwash w0 of local piston theory: 0 (Motion) or the surface inclination",
     )
     .parameter(Start::Integer(1)),
+    Variable::real(
+        "solver.reduced_loads_tolerance",
+        vr::REDUCED_LOADS_TOLERANCE,
+        "0: exact SE/LPT loads in the modal sub-iteration; > 0: the reduced-order cubic load \
+         model (at most 8 modes), fitted at a held flight condition, with its measured relative \
+         error within this value (e.g. 1e-8), exact outside its trust region",
+    )
+    .parameter(Start::Real(0.0))
+    .unit("1")
+    .min(0.0)
+    .max(0.01),
     // ---- calculated parameters ----
     natural_frequency!(1),
     natural_frequency!(2),
