@@ -117,6 +117,15 @@ const ABSOLUTE_FLOOR: f64 = 1e-15;
 /// corrections cease to contract).
 const STAGNATION_FACTOR: f64 = 1e3;
 
+/// Modal equilibrium: the Newton iteration keeps the K_aero of its first iterate (a
+/// dual-number pass, about four load evaluations) in its tangent while each step with it
+/// reduces the residual by at least this factor (the simplified Newton method,
+/// Deuflhard, *Newton Methods for Nonlinear Problems*, 2004, §2.1.4; the weak nonlinearity
+/// of SE/LPT gives ~1e−3 per step); a step that does not is taken back and the iteration
+/// continues as Newton's method from its start (where the loads change character within a
+/// step: free-play contact, a shock near detachment).
+const REFRESH_CONTRACTION: f64 = 0.5;
+
 /// A static equilibrium in modal coordinates.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ModalEquilibrium {
@@ -136,7 +145,10 @@ pub struct ModalEquilibrium {
 /// ΔQ the steady part of the lifting-surface correction (q∞ A₀ x + the incidence force)
 /// when `terms.correction` is given, F_act the spindle actuator's force beyond −Ω² x
 /// ([`ModalMount::add_force`](crate::coupling::aeroelastic::ModalMount::add_force); piecewise linear with free-play: Newton on the piece of the
-/// iterate, which converges in one step once the piece is right). Q and the resultants
+/// iterate, which converges in one step once the piece is right). The tangent's K_aero is
+/// that of the first iterate while the steps contract the residual by
+/// a factor of two, Newton's otherwise (simplified Newton); the result's `k_aero`
+/// is exact at the returned x (a last dual-number pass there). Q and the resultants
 /// of the result include ΔQ; its `k_aero` is the SE/LPT Jacobian alone (the correction's
 /// is `correction.stiffness`).
 pub fn modal_equilibrium(
@@ -150,29 +162,45 @@ pub fn modal_equilibrium(
     let n = model.mode_count();
     let omega2: Vec<f64> = model.omega().iter().map(|w| w * w).collect();
     let mut ws = model.workspace::<D8>();
+    let mut ws_f64 = model.workspace::<f64>();
     let mut x = x0.to_vec();
     let zero = vec![0.0; n];
     let mut k_aero = vec![0.0; n * n];
     let mut c_dummy = vec![0.0; n * n];
     let mut history = Vec::new();
-    // Q(x) + ΔQ(x) and its Jacobian at x, with the resultants.
-    let mut loads =
-        |x: &[f64], k_aero: &mut [f64]| -> Result<(Vec<f64>, Resultants<f64>), EquilibriumError> {
-            let (mut q, mut r) = model
+    // Q(x) + ΔQ(x), with the resultants; and K_aero at x when `jacobian` (dual numbers).
+    let mut loads = |x: &[f64],
+                     jacobian: bool,
+                     k_aero: &mut [f64]|
+     -> Result<(Vec<f64>, Resultants<f64>), EquilibriumError> {
+        let (mut q, mut r) = if jacobian {
+            model
                 .jacobians(fs, x, &zero, &mut ws, false, k_aero, &mut c_dummy)
+                .map_err(EquilibriumError::Aerodynamics)?
+        } else {
+            let r = model
+                .modal_loads(fs, x, &zero, &mut ws_f64)
                 .map_err(EquilibriumError::Aerodynamics)?;
-            if let Some(c) = correction {
-                let steady = c.steady_force(x);
-                for (q, f) in q.iter_mut().zip(&steady) {
-                    *q += f;
-                }
-                c.correct_resultants(&steady, model.aero.hinge_x, &mut r);
-            }
-            Ok((q, r))
+            (ws_f64.q.clone(), r)
         };
+        if let Some(c) = correction {
+            let steady = c.steady_force(x);
+            for (q, f) in q.iter_mut().zip(&steady) {
+                *q += f;
+            }
+            c.correct_resultants(&steady, model.aero.hinge_x, &mut r);
+        }
+        Ok((q, r))
+    };
     let mut indefinite = None;
+    // K_aero is formed (dual numbers) at the first iterate and kept while each step with
+    // it at least halves the residual; a step that does not is taken back and the iteration
+    // is Newton's from there on (module docs of REFRESH_CONTRACTION).
+    let mut frozen = false;
+    let mut newton_only = false;
+    let mut previous: Option<(Vec<f64>, f64)> = None;
     for iteration in 0..params.max_iterations {
-        let (q, _) = loads(&x, &mut k_aero)?;
+        let (q, _) = loads(&x, !frozen, &mut k_aero)?;
         let mut residual: Vec<f64> = (0..n).map(|k| q[k] - omega2[k] * x[k]).collect();
         // the actuator: its force, and its stiffness on the piece of the iterate
         let actuator = model.mount.as_ref().map(|m| {
@@ -181,6 +209,18 @@ pub fn modal_equilibrium(
         });
         let rnorm = residual.iter().map(|r| r * r).sum::<f64>().sqrt();
         history.push(rnorm);
+        if frozen {
+            if let Some((xp, rp)) = previous.take() {
+                if rnorm.is_nan() || rnorm > REFRESH_CONTRACTION * rp {
+                    // the step with the kept K_aero did not contract: back to its start,
+                    // Newton from there
+                    x = xp;
+                    frozen = false;
+                    newton_only = true;
+                    continue;
+                }
+            }
+        }
         let tangent = DMatrix::from_fn(n, n, |r, c| {
             let diag = if r == c { omega2[r] } else { 0.0 };
             let strip = diag - k_aero[r * n + c];
@@ -189,19 +229,20 @@ pub fn modal_equilibrium(
         });
         let lu = tangent.lu();
         let det = lu.determinant();
-        if indefinite.is_none() && (det.is_nan() || det <= 0.0) {
+        if !frozen && indefinite.is_none() && (det.is_nan() || det <= 0.0) {
             indefinite = Some(iteration);
         }
         let dx = lu
             .solve(&DVector::from_vec(residual))
             .ok_or(EquilibriumError::SingularJacobian { iteration })?;
+        previous = Some((x.clone(), rnorm));
         x.iter_mut().zip(dx.iter()).for_each(|(x, d)| *x += d);
         let scale = x.iter().map(|v| v * v).sum::<f64>().sqrt() + q_scale(&q, &omega2);
-        if dx.norm() <= params.tolerance * scale.max(f64::MIN_POSITIVE)
-            || dx.norm() <= ABSOLUTE_FLOOR
-        {
-            // One more evaluation at the final x keeps Q, resultants and K_aero consistent.
-            let (q, resultants_final) = loads(&x, &mut k_aero)?;
+        let update = dx.norm();
+        if update <= params.tolerance * scale.max(f64::MIN_POSITIVE) || update <= ABSOLUTE_FLOOR {
+            // One more evaluation at the final x keeps Q, resultants and K_aero consistent
+            // (and K_aero exact there).
+            let (q, resultants_final) = loads(&x, true, &mut k_aero)?;
             return Ok(ModalEquilibrium {
                 x,
                 q,
@@ -213,6 +254,7 @@ pub fn modal_equilibrium(
         if !x.iter().all(|v| v.is_finite()) {
             break;
         }
+        frozen = !newton_only;
     }
     Err(not_converged(indefinite, history))
 }
