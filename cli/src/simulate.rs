@@ -206,7 +206,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
                 "--max-coupling-iterations",
             ),
             ("solver.initial_modal_velocity", "--perturb-velocity"),
-            ("load model tolerance", "--reduced-loads"),
+            ("solver.reduced_loads_tolerance", "--reduced-loads"),
         ]
         .iter()
         .find(|(name, _)| s.contains(name))

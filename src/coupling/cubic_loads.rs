@@ -7,23 +7,26 @@
 //!
 //! Q(x_c + Δx, ẋ) = Q_c + K_a Δx + C_a ẋ + ½ ∂²Q (Δx, ẋ)² + ⅙ ∂³Q (Δx, ẋ)³ + O(‖(Δx, ẋ)‖⁴)
 //!
-//! converges fast: along a developed oscillation of 1 mm tip amplitude on the ATM wing the
-//! linear part misses by ~1e−5 of |Q|, the quadratic by ~1e−6 and the cubic by ~1e−11
-//! (third-order piston theory is cubic in ẇ; the shock-expansion pressures depart from their
-//! cubic only at O(θ⁴) in the local turn θ). The model is that cubic, obtained as the
-//! least-squares cubic (total degree 3 in the 2n normalised coordinates, (2n + 3 choose 3)
-//! terms) through exact evaluations at twice as many points of the trust region — a
-//! response surface (Myers, Montgomery & Anderson-Cook, *Response Surface Methodology*,
-//! 4th ed., ch. 2 and 7) that reproduces the Taylor cubic to the quartic remainder without
-//! third derivatives.
+//! converges fast. Along lines through the equilibrium of the ATM wing (M 2.51, 50 kPa,
+//! α 0.5°) out to 1 mm at the tip, the modes weighted 1/k² and the rates those of a motion
+//! at the modal frequencies, the best linear function of the line parameter misses Q by
+//! ~1e−5 of |Q|, the best quadratic by ~1e−6, the best cubic by 1e−11…2e−9 (third-order
+//! piston theory is cubic in ẇ, and the shock-expansion pressures are weakly nonlinear in
+//! the local turns). The model is the least-squares cubic (total degree 3 in the 2n
+//! normalised coordinates, (2n + 3 choose 3) terms) through exact evaluations at twice as
+//! many points of the trust region — a response surface (Myers, Montgomery &
+//! Anderson-Cook, *Response Surface Methodology*, 4th ed., ch. 2 and 7) that reproduces the
+//! Taylor cubic to the quartic remainder without third derivatives; its measured error
+//! grows as r⁴ with the trust radius r (a unit test).
 //!
 //! Normalised coordinates: the loads depend on the motion through the local incidences
 //! ∂w/∂x and ẇ/U (the downwash (U ∂w/∂x + ẇ)/U of piston theory), so mode k is measured by
 //! the largest chordwise slope it makes, z_k = (x_k − x_c,k) max|∂φ_k/∂x| / r, and its rate
 //! by the largest plunge velocity, z_{n+k} = ẋ_k max|φ_k| / (U r), with r the trust radius
 //! \[rad of local incidence\]. The trust region is the unit ball ‖z‖₂ ≤ 1: every state whose
-//! modal incidence changes, summed in quadrature, stay within r. The error is measured, not assumed: the largest difference from the exact loads at
-//! an independent set of points of the ball, relative to the largest |Q| (|F|) there. A
+//! modal incidence changes, summed in quadrature, stay within r. The error is measured, not
+//! assumed: the largest difference from the exact loads at an independent set of points of
+//! the ball, relative to the largest |Q| (|F|, |M|) there. A
 //! model whose error exceeds the tolerance is not used; outside the ball
 //! [`CubicLoads::evaluate`] answers None and the caller evaluates the exact loads
 //! (fallback). Points come from a fixed pseudo-random sequence: the same fin and flight
@@ -47,8 +50,8 @@ const POINTS_PER_TERM: usize = 2;
 const CHECK_POINTS: usize = 200;
 
 /// Most modes the model is fitted for: 8 modes are 16 variables, 969 terms, 2 138 exact
-/// evaluations and a 1 938 × 969 least-squares solve (the cost grows as n⁶; 16 modes would
-/// need 6 545 terms and a 0.7 GB matrix).
+/// evaluations and a 1 938 × 969 least-squares solve (~1.2 s in all; the evaluations grow as
+/// n³, the solve as n⁹: 16 modes would need 6 545 terms and a 0.7 GB matrix).
 pub const MAX_MODES: usize = 8;
 
 /// The first trust radius of [`CubicLoads::fit`] \[rad of local incidence\] (0.57°), and

@@ -428,7 +428,7 @@ fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationErr
     }
     if let LoadModel::Cubic { tolerance } = settings.load_model {
         if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) {
-            return bad("load model tolerance", tolerance, "(0, 1)");
+            return bad("solver.reduced_loads_tolerance", tolerance, "(0, 1)");
         }
     }
     if settings.perturb_mode == 0 || settings.perturb_mode > n {
@@ -876,7 +876,10 @@ impl Simulation {
         let Stepper::Modal(m) = &self.stepper else {
             return;
         };
-        let spent = m.evaluations.exact - self.reduced.exact_at_condition;
+        let spent = m
+            .evaluations
+            .exact
+            .saturating_sub(self.reduced.exact_at_condition);
         if self.reduced.fit.is_some()
             || self.fs.dynamic_pressure == 0.0
             || spent < fit_evaluations(self.model.mode_count())
@@ -1280,6 +1283,9 @@ impl Simulation {
                     exact_at_condition: count(r[2])?,
                     fit,
                 };
+                if reduced.exact_at_condition > stepper.evaluations.exact {
+                    return Err("simulation state has an invalid load evaluation count");
+                }
                 if let (Some(Some(delta)), LoadModel::Cubic { tolerance }) =
                     (fit, self.settings.load_model)
                 {
