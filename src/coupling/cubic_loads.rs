@@ -551,7 +551,8 @@ mod tests {
 
     /// The fit policy of `LoadModel::Cubic`: fitted at the start; a new incidence drops the
     /// model and it is fitted again once the sub-iteration has spent one fit's worth of
-    /// exact evaluations at it; a new actuator command keeps it.
+    /// exact evaluations at it, the same model as one fitted at the start at that condition;
+    /// a new actuator command keeps it.
     #[test]
     fn a_new_condition_is_fitted_after_one_fits_worth_of_exact_evaluations() {
         let inputs = Inputs {
@@ -568,6 +569,7 @@ mod tests {
         let mut sim = Simulation::new(&Fin::default(), settings, inputs).unwrap();
         let fitted = |sim: &Simulation| sim.load_evaluations().unwrap().0.is_some();
         assert!(fitted(&sim));
+        let initial = sim.load_evaluations().unwrap().0.unwrap().clone();
         sim.advance(0.01).unwrap();
         sim.set_inputs(Inputs {
             alpha: 0.7f64.to_radians(),
@@ -590,6 +592,13 @@ mod tests {
         })
         .unwrap();
         assert_eq!(sim.load_evaluations().unwrap().0, Some(&before));
+        // back at the first condition: fitted again, the model of the start bit for bit
+        sim.set_inputs(inputs).unwrap();
+        let exact_at_change = sim.load_evaluations().unwrap().1.exact;
+        while sim.load_evaluations().unwrap().1.exact - exact_at_change < due {
+            sim.advance(1e-3).unwrap();
+        }
+        assert_eq!(sim.load_evaluations().unwrap().0, Some(&initial));
     }
 
     #[test]

@@ -294,24 +294,35 @@ pub fn fit_evaluations(n: usize) -> u64 {
     super::cubic_loads::fit_evaluations(2 * n) as u64
 }
 
-/// The reduced-order load model at `fs` about the static equilibrium (from the undeformed
-/// fin: the same condition gives the same model bit for bit) at actuator command `delta`
-/// with the correction `ops`; None if the equilibrium or no fit within `tolerance` exists.
+/// The reduced-order load model at `fs` about `centre` (None: no fit within `tolerance`).
 fn fit_reduced_loads(
+    model: &AeroelasticModel,
+    fs: &FreeStream,
+    centre: &[f64],
+    tolerance: f64,
+) -> Option<Arc<CubicLoads>> {
+    CubicLoads::fit(model, fs, centre, tolerance).map(Arc::new)
+}
+
+/// The centre of the reduced-order load model: the static equilibrium at `fs` from the
+/// undeformed fin (so that the same condition gives the same model bit for bit; the
+/// equilibrium [`Simulation::with_model`] linearises about) at actuator command `delta`
+/// with the correction `ops`; None if there is none.
+fn reduced_loads_centre(
     model: &AeroelasticModel,
     fs: &FreeStream,
     ops: Option<&CorrectionOperators>,
     delta: f64,
-    tolerance: f64,
-) -> Option<Arc<CubicLoads>> {
+) -> Option<Vec<f64>> {
     let terms = ModalTerms {
         correction: ops,
         delta,
         actuator_stiffness: None,
     };
     let zeros = vec![0.0; model.mode_count()];
-    let eq = modal_equilibrium(model, fs, terms, &zeros, EquilibriumParams::default()).ok()?;
-    CubicLoads::fit(model, fs, &eq.x, tolerance).map(Arc::new)
+    modal_equilibrium(model, fs, terms, &zeros, EquilibriumParams::default())
+        .ok()
+        .map(|eq| eq.x)
 }
 
 /// The bookkeeping of [`LoadModel::Cubic`]: when to fit (its docs) and what was fitted.
@@ -481,7 +492,9 @@ impl Simulation {
                 .map(Arc::new);
         let ops = correction.as_ref().map(|c| c.operators(&fs));
         let lags = ops.as_ref().map_or(0, |o| o.lag_state_len());
-        let (state, stepper, resultants) = match settings.formulation {
+        // the equilibrium the modal formulations start from (the reduced-order loads' centre)
+        let mut centre = None;
+        let (state, mut stepper, resultants) = match settings.formulation {
             Formulation::Modal | Formulation::Linearised => {
                 let lin = linearise(
                     &model,
@@ -513,6 +526,7 @@ impl Simulation {
                 } else {
                     Stepper::Modal(modal)
                 };
+                centre = Some(lin.equilibrium.x);
                 (state, stepper, resultants)
             }
             Formulation::FullOrder => {
@@ -550,13 +564,12 @@ impl Simulation {
             }
         };
         let mut reduced = ReducedLoads::at(inputs, 0);
-        let mut stepper = stepper;
-        if let (LoadModel::Cubic { tolerance }, Stepper::Modal(m)) =
-            (settings.load_model, &mut stepper)
+        if let (LoadModel::Cubic { tolerance }, Stepper::Modal(m), Some(centre)) =
+            (settings.load_model, &mut stepper, &centre)
         {
             // at the start: the fit's cost falls into the set-up, not into a step
             if fs.dynamic_pressure > 0.0 {
-                let fit = fit_reduced_loads(&model, &fs, ops.as_ref(), inputs.delta, tolerance);
+                let fit = fit_reduced_loads(&model, &fs, centre, tolerance);
                 reduced.fit = Some(fit.is_some().then_some(inputs.delta));
                 m.set_reduced_loads(fit);
             }
@@ -888,7 +901,8 @@ impl Simulation {
         }
         let delta = self.inputs.delta;
         let ops = self.operators();
-        let fit = fit_reduced_loads(&self.model, &self.fs, ops.as_ref(), delta, tolerance);
+        let fit = reduced_loads_centre(&self.model, &self.fs, ops.as_ref(), delta)
+            .and_then(|centre| fit_reduced_loads(&self.model, &self.fs, &centre, tolerance));
         self.reduced.fit = Some(fit.is_some().then_some(delta));
         if let Stepper::Modal(m) = &mut self.stepper {
             m.set_reduced_loads(fit);
@@ -1297,7 +1311,10 @@ impl Simulation {
                         .cloned();
                     let model = match own {
                         Some(own) => own,
-                        None => fit_reduced_loads(&self.model, &fs, ops.as_ref(), delta, tolerance)
+                        None => reduced_loads_centre(&self.model, &fs, ops.as_ref(), delta)
+                            .and_then(|centre| {
+                                fit_reduced_loads(&self.model, &fs, &centre, tolerance)
+                            })
                             .ok_or("simulation state: the reduced-order load model cannot be fitted again")?,
                     };
                     stepper.set_reduced_loads(Some(model));

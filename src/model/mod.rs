@@ -500,8 +500,8 @@ fn log_reduced_loads(sim: &Simulation, log: &mut dyn Logger) {
         log.log(
             LogCategory::Events,
             &format!(
-                "t = {} s: no reduced-order load model at this flight condition (no fit within \
-                 solver.reduced_loads_tolerance, or more than {} modes): exact loads",
+                "t = {} s: no reduced-order load model at this flight condition (still air, no \
+                 fit within solver.reduced_loads_tolerance, or more than {} modes): exact loads",
                 sim.time(),
                 crate::coupling::cubic_loads::MAX_MODES
             ),
@@ -698,13 +698,12 @@ impl CoSimModel for FinModel {
         }
         // Transactional: on error (outputs that would not be finite included) the
         // simulation is at the last good communication point.
-        let fitted = |sim: &Simulation| {
-            sim.load_evaluations()
-                .and_then(|(m, _)| m.map(|m| m as *const _))
-        };
+        // (a model is only ever fitted where there is none: a step that ends with one it
+        // did not start with fitted it)
+        let fitted = |sim: &Simulation| matches!(sim.load_evaluations(), Some((Some(_), _)));
         let before = fitted(sim);
         sim.advance(h).map_err(step_error)?;
-        if fitted(sim).is_some() && fitted(sim) != before {
+        if fitted(sim) && !before {
             log_reduced_loads(sim, log);
         }
         let outputs = sim.outputs();
