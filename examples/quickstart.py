@@ -5,7 +5,8 @@
     .venv/bin/python examples/quickstart.py
 
 An incidence step from 0.25 deg to 0.5 deg at t = 0.05 s, M = 2.51, q = 80 kPa, 0.2 s
-(all three inputs given as signals, so FMPy has an input for each).
+(all four inputs given as signals, delta = 0 for the clamped fin, so FMPy has an input for
+each).
 """
 
 import sys
@@ -16,8 +17,9 @@ import fmpy
 fmu = sys.argv[1] if len(sys.argv) > 1 else "target/fmu/AeroelasticFin.fmu"
 
 signals = np.array(
-    [(t, 2.51, 80e3, np.radians(a)) for t, a in [(0.0, 0.25), (0.05, 0.25), (0.05, 0.5), (0.2, 0.5)]],
-    dtype=[("time", np.float64), ("Mach", np.float64), ("q", np.float64), ("alpha", np.float64)],
+    [(t, 2.51, 80e3, np.radians(a), 0.0) for t, a in [(0.0, 0.25), (0.05, 0.25), (0.05, 0.5), (0.2, 0.5)]],
+    dtype=[("time", np.float64), ("Mach", np.float64), ("q", np.float64), ("alpha", np.float64),
+           ("delta", np.float64)],
 )
 result = fmpy.simulate_fmu(
     fmu,
