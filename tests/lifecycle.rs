@@ -414,6 +414,52 @@ fn detaching_incidence_is_discarded_and_changes_nothing() {
     );
 }
 
+/// Several inputs in one fmi2SetReal are one new flight condition: applied at once, with
+/// the answer of setting them one by one (to the coupling tolerance), and refused as a
+/// whole (nothing changed) when the method cannot handle them.
+#[test]
+fn inputs_set_together_are_one_flight_condition() {
+    let together = Instance::new("together");
+    let apart = Instance::new("apart");
+    for i in [&together, &apart] {
+        i.initialize(None);
+    }
+    let inputs = [vr::MACH, vr::Q, vr::ALPHA];
+    for k in 0..20 {
+        let t = k as f64 * 1e-3;
+        let u = [
+            2.51 + 0.1 * t,
+            50e3 + 1e4 * t,
+            0.5f64.to_radians() + 0.02 * t,
+        ];
+        assert_eq!(together.set_real(&inputs, &u), OK);
+        for (r, v) in inputs.iter().zip(u) {
+            assert_eq!(apart.set_real(&[*r], &[v]), OK);
+        }
+        assert_eq!(together.do_step(t, 1e-3), OK);
+        assert_eq!(apart.do_step(t, 1e-3), OK);
+    }
+    let (_, a) = together.get_real(&[vr::TIP_DEFLECTION, vr::CN, vr::HINGE_MOMENT]);
+    let (_, b) = apart.get_real(&[vr::TIP_DEFLECTION, vr::CN, vr::HINGE_MOMENT]);
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-8 * y.abs(), "{x} vs {y}");
+    }
+    let (_, before) = together.get_real(&real_unknowns());
+    // a valid Mach with an incidence that detaches the shock: the whole set is refused
+    assert_eq!(
+        together.set_real(&[vr::MACH, vr::ALPHA], &[2.6, 0.5]),
+        DISCARD
+    );
+    assert!(
+        together.log.has(&["alpha = 0.5", "detach"]),
+        "{:?}",
+        together.log.messages()
+    );
+    assert_eq!(together.real(vr::MACH), 2.51 + 0.1 * 19e-3);
+    let (_, after) = together.get_real(&real_unknowns());
+    assert_eq!(bits(&after), bits(&before));
+}
+
 #[test]
 fn unconverged_coupling_step_is_discarded_and_not_committed() {
     let inst = Instance::new("unconverged");

@@ -121,3 +121,10 @@ def test_envelope_sweep_dask_equals_sequential(tmp_path, fmu):
         assert math.isfinite(float(r["q_flutter"])) and float(r["q_flutter"]) > 0
     check_png(tmp_path / "dask.png")
     check_png(tmp_path / "seq.png")
+
+
+def test_four_fins_rig(fmu):
+    """The rig script at a small size: 20 ms of boost on two processes of two spindle fins."""
+    out = run(["examples/four_fins_rig.py", "--fmu", fmu, "--duration", "0.02"])
+    assert "four fins (spindle, boost) on 2 processes" in out
+    assert out.count("process with fins") == 2

@@ -156,6 +156,41 @@ impl ModalCorrection {
         mach: f64,
         static_temperature: Option<f64>,
     ) -> Result<Option<Self>, CorrectionError> {
+        Self::with_lag_roots(model, mach, static_temperature, None)
+    }
+
+    /// The lag roots γ_l \[1\] (units of U/b) that [`Self::for_model`] fits with at Mach
+    /// `mach` (spread over the reduced frequencies the modes need there); None for strip
+    /// theory.
+    pub fn lag_roots_at(
+        model: &AeroelasticModel,
+        mach: f64,
+        static_temperature: Option<f64>,
+    ) -> Result<Option<Vec<f64>>, CorrectionError> {
+        let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
+            return Ok(None);
+        };
+        let params = LiftingSurfaceParams {
+            chordwise_boxes: boxes,
+            ..LiftingSurfaceParams::default()
+        };
+        let planform = Planform::from_fin(&model.fin.definition().planform);
+        let surface = LiftingSurface::new(planform, mach, &params)
+            .map_err(CorrectionError::LiftingSurface)?;
+        let k_max = highest_reduced_frequency(model, mach, static_temperature)
+            .min(surface.max_omega_over_u() * reference_semichord(model));
+        Ok(Some(lag_roots(lags, k_max)))
+    }
+
+    /// [`Self::for_model`] with the lag roots `roots` (None: its own, [`Self::lag_roots_at`]):
+    /// corrections at several Mach numbers that share their lag roots share the meaning of
+    /// their lag states, so that they can be interpolated ([`super::mach_stations`]).
+    pub fn with_lag_roots(
+        model: &AeroelasticModel,
+        mach: f64,
+        static_temperature: Option<f64>,
+        roots: Option<&[f64]>,
+    ) -> Result<Option<Self>, CorrectionError> {
         let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
             return Ok(None);
         };
@@ -211,7 +246,9 @@ impl ModalCorrection {
             steady,
             frequencies,
             samples,
-            &lag_roots(lags, k_max),
+            roots
+                .map_or_else(|| lag_roots(lags, k_max), <[f64]>::to_vec)
+                .as_slice(),
         )
         .map_err(CorrectionError::Fit)?;
         c.harmonic = Some(harmonic);
@@ -247,6 +284,42 @@ impl ModalCorrection {
             fit_error,
             harmonic: None,
         })
+    }
+
+    /// The weighted sum Σ w_j C_j of the fits of corrections `stations` = (C_j, w_j) that
+    /// share their lag roots, as the correction at Mach `mach` (the interpolation of
+    /// [`super::mach_stations`]; the weights sum to 1). It has no samples (its fit error is
+    /// the largest of the stations') and no harmonic solver.
+    pub fn blend(mach: f64, stations: &[(&ModalCorrection, f64)]) -> Self {
+        let (first, _) = stations[0];
+        let mut coefficients: Vec<DMatrix<f64>> = first
+            .fit
+            .coefficients
+            .iter()
+            .map(|a| DMatrix::zeros(a.nrows(), a.ncols()))
+            .collect();
+        for (c, w) in stations {
+            debug_assert_eq!(c.fit.lags, first.fit.lags);
+            for (sum, a) in coefficients.iter_mut().zip(&c.fit.coefficients) {
+                *sum += a * *w;
+            }
+        }
+        Self {
+            mach,
+            reference_length: first.reference_length,
+            modes: first.modes,
+            frequencies: Vec::new(),
+            samples: Vec::new(),
+            fit: RationalFit {
+                lags: first.fit.lags.clone(),
+                coefficients,
+            },
+            fit_error: stations
+                .iter()
+                .map(|(c, _)| c.fit_error)
+                .fold(0.0, f64::max),
+            harmonic: None,
+        }
     }
 
     /// Number of lag terms.

@@ -80,9 +80,18 @@ pub struct NewmarkParams {
     pub structural_damping: f64,
 }
 
-/// The default Δt = T_min/π², T_min the shortest retained period (physics.md §5).
+/// The default Δt = T_min/π², T_min the shortest period of the retained modes of the fin
+/// (physics.md §5). On a spindle the highest vector of the basis carries the rigid pitch
+/// (`docs/mount.md`): its own frequency is not a mode of the fin (1675 Hz against the
+/// clamped 3 mm ATM fin's highest retained 1154 Hz) and is left out, as the correction's
+/// frequency range leaves it out ([`super::correction`]).
 pub fn default_time_step(model: &AeroelasticModel) -> f64 {
-    let w_max = model.omega().iter().copied().fold(0.0, f64::max);
+    let mut omega = model.omega().to_vec();
+    omega.sort_by(f64::total_cmp);
+    if model.mount.is_some() && omega.len() > 1 {
+        omega.pop();
+    }
+    let w_max = omega.last().copied().unwrap_or(0.0);
     2.0 * std::f64::consts::PI / w_max / (std::f64::consts::PI * std::f64::consts::PI)
 }
 
@@ -230,6 +239,18 @@ struct NewtonMatrices {
     gap: Option<DenseLu>,
 }
 
+/// The dual-number workspace of the Jacobian refreshes: scratch whose contents never
+/// outlive a refresh, so a clone starts without one (the stepper is cloned for every
+/// transactional step and input change; the workspace is ~9× the size of the f64 one).
+#[derive(Debug, Default)]
+struct DualScratch(Option<Box<ModalWorkspace<D8>>>);
+
+impl Clone for DualScratch {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
+}
+
 /// Modal Newmark stepper with its per-instance caches.
 #[derive(Clone, Debug)]
 pub struct ModalNewmark {
@@ -252,8 +273,9 @@ pub struct ModalNewmark {
     matrix: Vec<f64>,
     step_derivative: Vec<f64>,
     ws: ModalWorkspace<f64>,
-    /// Dual-number workspace of a Jacobian refresh (allocated at the first one).
-    dual_ws: Option<Box<ModalWorkspace<D8>>>,
+    /// Dual-number workspace of a Jacobian refresh (allocated at the first one; scratch, so
+    /// a copy of the stepper does not copy it).
+    dual_ws: DualScratch,
     next: State,
     /// The state at the start of a step that is split at a contact.
     saved: State,
@@ -317,7 +339,7 @@ impl ModalNewmark {
             matrix: vec![0.0; n * n],
             step_derivative: vec![0.0; n * n],
             ws: model.workspace(),
-            dual_ws: None,
+            dual_ws: DualScratch(None),
             next: State::zeros(n),
             saved: State::zeros(n),
             residual: vec![0.0; n],
@@ -446,6 +468,29 @@ impl ModalNewmark {
     /// The aerodynamic Jacobians (K_a, C_a) of the Newton matrix.
     pub fn jacobians(&self) -> Option<&(Vec<f64>, Vec<f64>)> {
         self.jacobians.as_ref()
+    }
+
+    /// Re-forms the aerodynamic Jacobians (K_a, C_a) of the Newton matrix at the state
+    /// (x, ẋ) of the flight condition `fs` (exact, dual numbers) and the Newton matrices
+    /// with them; the Newton matrix only sets the convergence rate, not the answer.
+    /// Without Jacobians (the structural fixed point) nothing changes.
+    pub fn refresh_jacobians(
+        &mut self,
+        model: &AeroelasticModel,
+        fs: &FreeStream,
+        x: &[f64],
+        xdot: &[f64],
+    ) -> Result<(), OutOfEnvelope> {
+        let Some((ka, ca)) = &mut self.jacobians else {
+            return Ok(());
+        };
+        let ws = self
+            .dual_ws
+            .0
+            .get_or_insert_with(|| Box::new(model.workspace::<D8>()));
+        model.jacobians(fs, x, xdot, ws, true, ka, ca)?;
+        self.reform();
+        Ok(())
     }
 
     /// Changes the time step (re-forms the Newton matrix only).
@@ -801,6 +846,7 @@ impl ModalNewmark {
                     }
                     let ws = self
                         .dual_ws
+                        .0
                         .get_or_insert_with(|| Box::new(model.workspace::<D8>()));
                     model
                         .jacobians(fs, &next.u, &next.v, ws, true, ka, ca)

@@ -14,8 +14,12 @@ use super::cubic_loads::CubicLoads;
 use super::equilibrium::{
     full_equilibrium, modal_coordinates, modal_equilibrium, EquilibriumError, EquilibriumParams,
 };
+use super::flutter_tracking::{
+    Anchor, FlutterEstimate, FlutterTracker, TrackedPoint, TrackingContext,
+};
 use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
 use super::lti::LtiStepper;
+use super::mach_stations::MachStations;
 use super::newmark::{
     default_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams, State, StepError,
 };
@@ -272,16 +276,19 @@ pub struct Simulation {
     state: State,
     stepper: Stepper,
     resultants: Resultants<f64>,
-    /// (Mach, α) the flutter outputs belong to, and the outputs.
-    flutter: Option<((f64, f64), FlutterSummary)>,
+    /// The flutter point followed through the flight ([`super::flutter_tracking`]).
+    flutter: FlutterTracker,
     /// Inputs at which the stepper's Jacobians were formed.
     stepper_inputs: Inputs,
     /// (inputs, ZW margin, smallest damping ratio, free-play limit-cycle amplitude) of the
     /// last linearisation for the stability outputs.
     stability: Option<(Inputs, f64, f64, f64)>,
-    /// The lifting-surface correction at the Mach number it was built for (None with strip
-    /// aerodynamics); rebuilt when Mach moves beyond [`FLUTTER_MACH_TOLERANCE`].
+    /// The lifting-surface correction at the current Mach number (None with strip
+    /// aerodynamics), interpolated from `stations` whenever Mach changes.
     correction: Option<Arc<ModalCorrection>>,
+    /// The correction at Mach stations ([`super::mach_stations`]), anchored at the Mach
+    /// number the simulation was built at.
+    stations: Option<MachStations>,
     /// When to fit the reduced-order load model, and what was fitted.
     reduced: ReducedLoads,
 }
@@ -360,27 +367,18 @@ fn close_inputs(a: Inputs, b: Inputs) -> bool {
         && (a.q - b.q).abs() <= STABILITY_Q_TOLERANCE * a.q.abs().max(1e3)
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FlutterSummary {
-    q_flutter: Option<f64>,
-    frequency_hz: f64,
-}
-
-impl FlutterSummary {
-    /// How q_F was found at Mach `mach`: the search of [`Simulation::flutter_outputs`]
-    /// starts at q = 0, so its lowest resolved q is [`lowest_dynamic_pressure`], and a q_F
-    /// equal to it is exactly the at-or-below result (a crossing's q_F is the unstable end of
-    /// a bracket whose stable end is at least that q). Derived, so that a restored state
-    /// needs no extra field.
-    fn location(&self, mach: f64) -> Option<FlutterLocation> {
-        self.q_flutter.map(|q| {
-            if q == lowest_dynamic_pressure(mach) {
-                FlutterLocation::AtOrBelowLowest
-            } else {
-                FlutterLocation::Crossing
-            }
-        })
-    }
+/// How q_F was found at Mach `mach` by a search that starts at q = 0: its lowest resolved
+/// q is [`lowest_dynamic_pressure`], and a q_F equal to it is exactly the at-or-below
+/// result (a crossing's q_F is the unstable end of a bracket whose stable end is at least
+/// that q). Derived, so that a restored state needs no extra field.
+fn location_of(q_flutter: Option<f64>, mach: f64) -> Option<FlutterLocation> {
+    q_flutter.map(|q| {
+        if q == lowest_dynamic_pressure(mach) {
+            FlutterLocation::AtOrBelowLowest
+        } else {
+            FlutterLocation::Crossing
+        }
+    })
 }
 
 fn validate(settings: &SimulationSettings, n: usize) -> Result<(), SimulationError> {
@@ -486,10 +484,13 @@ impl Simulation {
         };
         let eq_params = EquilibriumParams::default();
         let zeros = vec![0.0; n];
-        let correction =
-            ModalCorrection::for_model(&model, inputs.mach, settings.static_temperature)
-                .map_err(SimulationError::Correction)?
-                .map(Arc::new);
+        let mut stations = MachStations::new(&model, inputs.mach, settings.static_temperature)
+            .map_err(SimulationError::Correction)?;
+        let correction = stations
+            .as_mut()
+            .map(|t| t.at(&model, inputs.mach))
+            .transpose()
+            .map_err(SimulationError::Correction)?;
         let ops = correction.as_ref().map(|c| c.operators(&fs));
         let lags = ops.as_ref().map_or(0, |o| o.lag_state_len());
         // the equilibrium the modal formulations start from (the reduced-order loads' centre)
@@ -584,10 +585,11 @@ impl Simulation {
             state,
             stepper,
             resultants,
-            flutter: None,
+            flutter: FlutterTracker::default(),
             stepper_inputs: inputs,
             stability: None,
             correction,
+            stations,
             reduced,
         })
     }
@@ -644,15 +646,17 @@ impl Simulation {
     /// the correction's operators (and the correction itself when Mach moved beyond
     /// [`FLUTTER_MACH_TOLERANCE`]), and re-evaluates the loads.
     fn refresh_loads(&mut self) -> Result<(), SimulationError> {
-        if let Some(c) = &self.correction {
-            if (c.mach - self.inputs.mach).abs() > FLUTTER_MACH_TOLERANCE {
-                self.correction = ModalCorrection::for_model(
-                    &self.model,
-                    self.inputs.mach,
-                    self.settings.static_temperature,
-                )
-                .map_err(SimulationError::Correction)?
-                .map(Arc::new);
+        if let Some(table) = &mut self.stations {
+            if self
+                .correction
+                .as_ref()
+                .is_some_and(|c| c.mach != self.inputs.mach)
+            {
+                self.correction = Some(
+                    table
+                        .at(&self.model, self.inputs.mach)
+                        .map_err(SimulationError::Correction)?,
+                );
             }
         }
         let ops = self.operators();
@@ -668,25 +672,16 @@ impl Simulation {
                 // SE/LPT Jacobians are re-formed when the inputs moved beyond the recompute
                 // tolerances (the correction in it is exact at every input). A reduced-order
                 // load model sets the answer: a new Mach, q or α drops it.
+                // (the Jacobians at the current state, not at an equilibrium: a fin in
+                // motion is not at one)
                 let changed = !close_inputs(self.inputs, self.stepper_inputs);
                 let kept = modal.reduced_loads().cloned();
                 if changed {
-                    let lin = linearise(
-                        &self.model,
-                        &self.fs,
-                        terms,
-                        &self.state.u,
-                        self.settings.structural_damping,
-                        EquilibriumParams::default(),
-                    )
-                    .map_err(SimulationError::Equilibrium)?;
-                    let evaluations = modal.evaluations;
-                    *modal = ModalNewmark::new(
-                        &self.model,
-                        modal.params,
-                        Some((&lin.equilibrium.k_aero, &lin.c_aero)),
-                    );
-                    modal.evaluations = evaluations;
+                    modal
+                        .refresh_jacobians(&self.model, &self.fs, &self.state.u, &self.state.v)
+                        .map_err(|e| {
+                            SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e))
+                        })?;
                     self.stepper_inputs = self.inputs;
                 }
                 let condition = (self.inputs.mach, self.inputs.q, self.inputs.alpha);
@@ -971,43 +966,79 @@ impl Simulation {
         }
     }
 
-    /// Flutter outputs at the current inputs; the flutter search is redone only when Mach
-    /// or incidence moved beyond the tolerances since the last one.
-    pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
-        let key = (self.inputs.mach, self.inputs.alpha);
-        let current = self.flutter.filter(|((m, a), _)| {
-            (m - key.0).abs() <= FLUTTER_MACH_TOLERANCE
-                && (a - key.1).abs() <= FLUTTER_ALPHA_TOLERANCE_RAD
-        });
-        let (searched_at, summary) = if let Some(f) = current {
-            f
-        } else {
-            let params = FlutterParams {
-                q_min: 0.0,
-                // Without a given temperature, P∞ must stay within the standard atmosphere
-                // (sea level at most): q ≤ γ/2 M² p_SL.
-                q_max: if self.settings.static_temperature.is_some() {
-                    FLUTTER_Q_MAX
-                } else {
-                    FLUTTER_Q_MAX.min(highest_dynamic_pressure(key.0))
-                },
-                steps: 26,
-                structural_damping: self.settings.structural_damping,
-                static_temperature: self.settings.static_temperature,
-                ..FlutterParams::default()
-            };
-            let r = FlutterAnalysis::new(&self.model, key.0, key.1, params)
-                .with_correction(self.correction.as_deref())
-                .run()
-                .map_err(SimulationError::Stability)?;
-            let summary = FlutterSummary {
-                q_flutter: r.q_flutter,
-                // 0 when no flutter (documented on FlutterOutputs).
-                frequency_hz: r.frequency_hz.unwrap_or(0.0),
-            };
-            self.flutter = Some((key, summary));
-            (key, summary)
+    /// The settings of the flutter search at Mach `mach`.
+    fn flutter_params(&self, mach: f64) -> FlutterParams {
+        FlutterParams {
+            q_min: 0.0,
+            // Without a given temperature, P∞ must stay within the standard atmosphere
+            // (sea level at most): q ≤ γ/2 M² p_SL.
+            q_max: if self.settings.static_temperature.is_some() {
+                FLUTTER_Q_MAX
+            } else {
+                FLUTTER_Q_MAX.min(highest_dynamic_pressure(mach))
+            },
+            steps: 26,
+            structural_damping: self.settings.structural_damping,
+            static_temperature: self.settings.static_temperature,
+            ..FlutterParams::default()
+        }
+    }
+
+    /// The flutter point at the current Mach number and incidence: a full search, or the
+    /// last one's point tracked to here ([`super::flutter_tracking`]).
+    fn flutter_point(&mut self) -> Result<FlutterEstimate, SimulationError> {
+        let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
+        let params = self.flutter_params(mach);
+        let mut tracker = std::mem::take(&mut self.flutter);
+        let model = self.model.clone();
+        let current = self.correction.clone();
+        let stations = &mut self.stations;
+        let mut correction = |m: f64| -> Result<Option<Arc<ModalCorrection>>, StabilityError> {
+            match (stations.as_mut(), &current) {
+                (_, Some(c)) if c.mach == m => Ok(Some(c.clone())),
+                (Some(t), _) => t
+                    .at(&model, m)
+                    .map(Some)
+                    .map_err(StabilityError::Correction),
+                (None, _) => Ok(None),
+            }
         };
+        let mut ctx = TrackingContext {
+            model: &model,
+            params,
+            correction: &mut correction,
+        };
+        let result = tracker.outputs(&mut ctx, mach, alpha, |ctx| {
+            let c = (ctx.correction)(mach)?;
+            FlutterAnalysis::new(ctx.model, mach, alpha, ctx.params)
+                .with_correction(c.as_deref())
+                .run()
+        });
+        self.flutter = tracker;
+        result.map_err(SimulationError::Stability)
+    }
+
+    /// The full flutter search at the current Mach number and incidence (with the
+    /// correction in use), which the tracked flutter outputs stand in for.
+    pub fn full_flutter_search(&self) -> Result<super::stability::FlutterResult, SimulationError> {
+        let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
+        FlutterAnalysis::new(&self.model, mach, alpha, self.flutter_params(mach))
+            .with_correction(self.correction.as_deref())
+            .run()
+            .map_err(SimulationError::Stability)
+    }
+
+    /// Full flutter searches and trackings made so far.
+    pub fn flutter_work(&self) -> (u64, u64) {
+        (self.flutter.searches, self.flutter.trackings)
+    }
+
+    /// Flutter outputs at the current inputs: the flutter point followed through the
+    /// flight ([`super::flutter_tracking`]); the ZW margin, damping and limit cycle from a
+    /// linearisation at the current inputs, redone when they move beyond the recompute
+    /// tolerances.
+    pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
+        let point = self.flutter_point()?;
         // ZW margin and damping at the current q from a linearisation here, reused while the
         // inputs stay within the recompute tolerances.
         let (zw_margin, min_damping_ratio, lco_amplitude) = match self.stability {
@@ -1044,10 +1075,10 @@ impl Simulation {
             }
         };
         Ok(FlutterOutputs {
-            margin: summary.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
-            q_flutter: summary.q_flutter.unwrap_or(0.0),
-            location: summary.location(searched_at.0),
-            frequency_hz: summary.frequency_hz,
+            margin: point.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
+            q_flutter: point.q_flutter.unwrap_or(0.0),
+            location: point.location,
+            frequency_hz: point.frequency_hz,
             zw_margin,
             min_damping_ratio,
             lco_amplitude,
@@ -1123,12 +1154,26 @@ impl Simulation {
             r.pitching_moment,
             r.hinge_moment,
         ]);
-        match &self.flutter {
-            None => out.extend([0.0, 0.0, 0.0, 0.0, 0.0]),
-            Some(((m, a), f)) => {
-                out.extend([1.0, *m, *a, f.q_flutter.unwrap_or(-1.0), f.frequency_hz])
+        let f = &self.flutter;
+        match &f.anchor {
+            None => out.extend([0.0; 5]),
+            Some(a) => out.extend([
+                1.0,
+                a.mach,
+                a.alpha,
+                a.estimate.q_flutter.unwrap_or(-1.0),
+                a.estimate.frequency_hz,
+            ]),
+        }
+        match &f.point {
+            None => out.extend([0.0; 11]),
+            Some(p) => {
+                out.extend([1.0, p.mach, p.alpha, p.q_flutter, p.frequency_hz]);
+                out.extend([p.eigenvalue.re, p.eigenvalue.im, p.sigma_q]);
+                out.extend(p.gradient);
             }
         }
+        out.extend([f.searches as f64, f.trackings as f64]);
         match self.stability {
             None => out.extend([0.0; 8]),
             Some((i, zw, d, lco)) => out.extend([1.0, i.mach, i.q, i.alpha, i.delta, zw, d, lco]),
@@ -1204,16 +1249,15 @@ impl Simulation {
             lag: take(self.state.lag.len())?,
         };
         let correction_mach = take(1)?[0];
-        let correction = match &self.correction {
-            None if correction_mach == 0.0 => None,
-            Some(c) if c.mach == correction_mach => Some(c.clone()),
-            Some(_) if correction_mach > 1.0 => ModalCorrection::for_model(
-                &self.model,
-                correction_mach,
-                self.settings.static_temperature,
-            )
-            .map_err(|_| "simulation state: the lifting-surface correction cannot be rebuilt")?
-            .map(Arc::new),
+        let mut stations = self.stations.clone();
+        let correction = match (&self.correction, &mut stations) {
+            (None, _) if correction_mach == 0.0 => None,
+            (Some(c), _) if c.mach == correction_mach => Some(c.clone()),
+            (Some(_), Some(table)) if correction_mach > 1.0 => {
+                Some(table.at(&self.model, correction_mach).map_err(|_| {
+                    "simulation state: the lifting-surface correction cannot be rebuilt"
+                })?)
+            }
             _ => {
                 return Err(
                     "simulation state has an invalid lifting-surface correction Mach number",
@@ -1227,14 +1271,37 @@ impl Simulation {
             pitching_moment: r[2],
             hinge_moment: r[3],
         };
-        let f = take(5)?;
-        let flutter = (f[0] == 1.0).then_some((
-            (f[1], f[2]),
-            FlutterSummary {
-                q_flutter: (f[3] >= 0.0).then_some(f[3]),
-                frequency_hz: f[4],
-            },
-        ));
+        let f = take(18)?;
+        let count = |v: f64| {
+            (v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53))
+                .then_some(v as u64)
+                .ok_or("simulation state has an invalid flutter search count")
+        };
+        let flutter = FlutterTracker {
+            anchor: (f[0] == 1.0).then(|| {
+                let q_flutter = (f[3] >= 0.0).then_some(f[3]);
+                Anchor {
+                    mach: f[1],
+                    alpha: f[2],
+                    estimate: FlutterEstimate {
+                        q_flutter,
+                        location: location_of(q_flutter, f[1]),
+                        frequency_hz: f[4],
+                    },
+                }
+            }),
+            point: (f[5] == 1.0).then(|| TrackedPoint {
+                mach: f[6],
+                alpha: f[7],
+                q_flutter: f[8],
+                frequency_hz: f[9],
+                eigenvalue: nalgebra::Complex::new(f[10], f[11]),
+                sigma_q: f[12],
+                gradient: [f[13], f[14], f[15], f[16]],
+            }),
+            searches: count(f[17])?,
+            trackings: count(take(1)?[0])?,
+        };
         let st = take(8)?;
         let stability = (st[0] == 1.0).then_some((
             Inputs {
@@ -1359,6 +1426,7 @@ impl Simulation {
             stepper_inputs,
             stability,
             correction,
+            stations,
             reduced,
             ..self.clone()
         };

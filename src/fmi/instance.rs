@@ -968,6 +968,17 @@ impl<M: CoSimModel> Instance<M> {
                     Err(e) => sink.model_error(call, &e),
                 };
             }
+            if base == BaseType::Real {
+                let real = |i: usize| match value(i) {
+                    Scalar::Real(x) => x,
+                    _ => f64::NAN,
+                };
+                match inner.model.set_reals(vrs, &real) {
+                    Some(Ok(())) => return fmi2Status::OK,
+                    Some(Err(e)) => return sink.model_error(call, &e),
+                    None => {}
+                }
+            }
             inner.undo.clear();
             let mut failure = None;
             for (i, &vr) in vrs.iter().enumerate() {

@@ -247,6 +247,20 @@ pub trait CoSimModel: Clone + Send + 'static {
     fn get_real(&mut self, vr: ValueReference) -> Result<f64, ModelError>;
     /// Writes a `Real` variable. The value is finite and within the declared min/max.
     fn set_real(&mut self, vr: ValueReference, value: f64) -> Result<(), ModelError>;
+    /// Writes several `Real` variables of one `fmi2SetReal` call together (`value(i)` for
+    /// `vrs[i]`, each checked as for [`CoSimModel::set_real`]), transactionally: on `Err`
+    /// none of them changed. `None`: the model does not handle this set together, and the
+    /// glue sets them one by one (undoing the earlier ones if one fails), which is the
+    /// default. A model whose inputs cost work to apply (a new operating point) applies a
+    /// set of inputs at once here.
+    fn set_reals(
+        &mut self,
+        vrs: &[ValueReference],
+        value: &dyn Fn(usize) -> f64,
+    ) -> Option<Result<(), ModelError>> {
+        let _ = (vrs, value);
+        None
+    }
     /// Reads an `Integer` or `Enumeration` variable.
     fn get_integer(&mut self, vr: ValueReference) -> Result<i32, ModelError>;
     /// Writes an `Integer` or `Enumeration` variable. The value is within the declared

@@ -76,7 +76,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 /// Format version of the model's part of a serialised FMU state.
-const STATE_VERSION: u8 = 3;
+const STATE_VERSION: u8 = 4;
 
 /// Tip deflection, in multiples of `section.thickness`, beyond which the linear
 /// (small-deflection) plate model is considered outside its validity; crossing it is logged
@@ -611,6 +611,55 @@ impl CoSimModel for FinModel {
         }
         self.values[i] = Value::Real(value);
         Ok(())
+    }
+
+    /// Inputs set together (one `fmi2SetReal` of several of Mach, q, alpha, delta after
+    /// initialisation) are applied as one new flight condition: one
+    /// [`Simulation::set_inputs`], validated and transactional as for one input.
+    fn set_reals(
+        &mut self,
+        vrs: &[ValueReference],
+        value: &dyn Fn(usize) -> f64,
+    ) -> Option<Result<(), ModelError>> {
+        let is_input = |r: &ValueReference| matches!(*r, vr::MACH | vr::Q | vr::ALPHA | vr::DELTA);
+        if self.sim.is_none() || !vrs.iter().all(is_input) {
+            return None;
+        }
+        let mut inputs = self.inputs();
+        for (i, &r) in vrs.iter().enumerate() {
+            let x = value(i);
+            if !x.is_finite() {
+                let name = INFO.variable(r).map_or("?", |v| v.name);
+                return Some(Err(ModelError::error(format!(
+                    "{name} = {x} is not finite"
+                ))));
+            }
+            match r {
+                vr::MACH => inputs.mach = x,
+                vr::Q => inputs.q = x,
+                vr::ALPHA => inputs.alpha = x,
+                _ => inputs.delta = x,
+            }
+        }
+        let sim = self.sim.as_mut()?;
+        if let Err(e) = sim.set_inputs(inputs) {
+            let message = format!(
+                "Mach = {}, q = {} Pa, alpha = {} rad, delta = {} rad: {e}; the values are not applied",
+                inputs.mach, inputs.q, inputs.alpha, inputs.delta
+            );
+            return Some(Err(match e {
+                SimulationError::Flow(_) => ModelError::error(message),
+                _ => ModelError::discard(message),
+            }));
+        }
+        self.outputs = Some(sim.outputs());
+        self.flutter = None;
+        for (i, &r) in vrs.iter().enumerate() {
+            if let Some(slot) = self.slot(r) {
+                self.values[slot] = Value::Real(value(i));
+            }
+        }
+        Some(Ok(()))
     }
 
     fn get_integer(&mut self, vr: ValueReference) -> Result<i32, ModelError> {

@@ -1,0 +1,319 @@
+//! Flutter outputs that follow the flight: the flutter point of the last full search
+//! ([`FlutterAnalysis::run`]) continued to the current Mach number and incidence by
+//! tracking its critical eigenvalue (natural-parameter continuation; Seydel, *Practical
+//! Bifurcation and Stability Analysis*, 3rd ed., ch. 4), with a full search only where the
+//! tracking cannot vouch for the answer.
+//!
+//! At a tracked point (M, α) the flutter dynamic pressure q_F is the root of
+//! σ(q; M, α) = Re λ_c(q; M, α) = 0, λ_c the critical eigenvalue of the linearised system
+//! ([`super::stability`]). Its sensitivities follow from the implicit function theorem,
+//!
+//! ∂q_F/∂M = −σ_M/σ_q,  ∂q_F/∂α = −σ_α/σ_q,
+//!
+//! and likewise for the flutter frequency f_F = Im λ_c/2π. Between tracked points the
+//! outputs are the first-order expansion about the last one,
+//! q_F ≈ q_F,t + ∂q_F/∂M ΔM + ∂q_F/∂α Δα (continuous in the inputs); once the inputs have
+//! moved beyond [`TRACK_MACH`] or [`TRACK_ALPHA_RAD`] from it, the root is found again at
+//! the new inputs by secant steps from that expansion (each step one linearisation and
+//! eigen-solution; the critical eigenvalue is the one nearest to the last one), and its
+//! sensitivities by one-sided differences ([`MACH_STEP`], [`ALPHA_STEP_RAD`]).
+//!
+//! A full search is made instead (a new anchor) when
+//! * there is no anchor yet, or the inputs are beyond [`ANCHOR_MACH`] or
+//!   [`ANCHOR_ALPHA_RAD`] from it (another mode may cross first there);
+//! * the anchor found no crossing inside its range, or flutter at or below its lowest q
+//!   (nothing to track; the anchor's answer holds within the tracking tolerances);
+//! * the secant steps do not converge in [`MAX_SECANT_STEPS`], leave the searched range, or
+//!   another mode is unstable at the new root (it crosses at a lower q).
+//!
+//! Everything depends only on the sequence of inputs at which the outputs were read, so the
+//! same sequence gives the same outputs; the tracker is part of the simulation state.
+
+use super::aeroelastic::AeroelasticModel;
+use super::correction::ModalCorrection;
+use super::stability::{
+    AeroelasticMode, FlutterAnalysis, FlutterLocation, FlutterParams, FlutterResult, StabilityError,
+};
+use nalgebra::Complex;
+use std::sync::Arc;
+
+/// Mach-number change from the last tracked point beyond which the root is found again.
+pub const TRACK_MACH: f64 = 0.02;
+/// Incidence change from the last tracked point beyond which the root is found again \[rad\]
+/// (1°).
+pub const TRACK_ALPHA_RAD: f64 = 1.745_329_251_994_329_5e-2;
+/// Mach-number change from the last full search beyond which a new full search is made.
+pub const ANCHOR_MACH: f64 = 0.1;
+/// Incidence change from the last full search beyond which a new full search is made \[rad\]
+/// (2°).
+pub const ANCHOR_ALPHA_RAD: f64 = 3.490_658_503_988_659e-2;
+/// Most secant steps of one tracking.
+pub const MAX_SECANT_STEPS: usize = 8;
+/// Relative change of q_F at which the secant steps stop.
+pub const ROOT_TOLERANCE: f64 = 1e-8;
+/// One-sided difference steps of the sensitivities.
+pub const MACH_STEP: f64 = 1e-3;
+pub const ALPHA_STEP_RAD: f64 = 1e-4;
+/// Relative step of q for σ_q at a root found by a full search.
+const Q_STEP: f64 = 1e-5;
+
+/// The flutter outputs at one (M, α).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlutterEstimate {
+    /// q_F \[Pa\] (None: no flutter in the searched range).
+    pub q_flutter: Option<f64>,
+    pub location: Option<FlutterLocation>,
+    /// f_F \[Hz\] (0 when none).
+    pub frequency_hz: f64,
+}
+
+/// A tracked flutter point with its sensitivities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackedPoint {
+    pub mach: f64,
+    pub alpha: f64,
+    pub q_flutter: f64,
+    /// f_F \[Hz\] (Im λ/2π; the full search's own value at an anchor).
+    pub frequency_hz: f64,
+    /// Critical eigenvalue at the root \[1/s\].
+    pub eigenvalue: Complex<f64>,
+    /// ∂σ/∂q at the root \[1/(s·Pa)\] (the secant's slope).
+    pub sigma_q: f64,
+    /// ∂q_F/∂M \[Pa\], ∂q_F/∂α \[Pa/rad\], ∂f_F/∂M \[Hz\], ∂f_F/∂α \[Hz/rad\].
+    pub gradient: [f64; 4],
+}
+
+impl TrackedPoint {
+    /// The first-order expansion at (M, α) (module docs).
+    fn estimate(&self, mach: f64, alpha: f64) -> FlutterEstimate {
+        let (dm, da) = (mach - self.mach, alpha - self.alpha);
+        let g = &self.gradient;
+        FlutterEstimate {
+            q_flutter: Some(self.q_flutter + g[0] * dm + g[1] * da),
+            location: Some(FlutterLocation::Crossing),
+            frequency_hz: self.frequency_hz + g[2] * dm + g[3] * da,
+        }
+    }
+}
+
+/// The anchor: the full search's inputs and answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Anchor {
+    pub mach: f64,
+    pub alpha: f64,
+    pub estimate: FlutterEstimate,
+}
+
+/// The tracker's state (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlutterTracker {
+    pub anchor: Option<Anchor>,
+    pub point: Option<TrackedPoint>,
+    /// Full searches and trackings made so far.
+    pub searches: u64,
+    pub trackings: u64,
+}
+
+/// What the tracker needs of the simulation: the model, the flutter search's settings, and
+/// the correction at any Mach number (None with strip theory).
+pub struct TrackingContext<'a> {
+    pub model: &'a AeroelasticModel,
+    pub params: FlutterParams,
+    pub correction: &'a mut dyn FnMut(f64) -> Result<Option<Arc<ModalCorrection>>, StabilityError>,
+}
+
+impl TrackingContext<'_> {
+    /// The modes at (M, α, q), from the undeformed fin.
+    fn modes(
+        &mut self,
+        mach: f64,
+        alpha: f64,
+        q: f64,
+    ) -> Result<Vec<AeroelasticMode>, StabilityError> {
+        let correction = (self.correction)(mach)?;
+        let analysis = FlutterAnalysis::new(self.model, mach, alpha, self.params)
+            .with_correction(correction.as_deref());
+        let n = self.model.mode_count();
+        analysis.at(q, &vec![0.0; n])?.modes()
+    }
+
+    /// The mode nearest to `reference` at (M, α, q), and whether any other is unstable.
+    fn critical(
+        &mut self,
+        mach: f64,
+        alpha: f64,
+        q: f64,
+        reference: Complex<f64>,
+    ) -> Result<(Complex<f64>, bool), StabilityError> {
+        let modes = self.modes(mach, alpha, q)?;
+        let (i, m) = modes
+            .iter()
+            .enumerate()
+            .min_by(|(_, a), (_, b)| {
+                (a.eigenvalue - reference)
+                    .norm()
+                    .total_cmp(&(b.eigenvalue - reference).norm())
+            })
+            .ok_or_else(|| StabilityError::Setting {
+                name: "modes",
+                value: 0.0,
+                range: "at least one retained mode".into(),
+            })?;
+        let other_unstable = modes
+            .iter()
+            .enumerate()
+            .any(|(j, o)| j != i && o.eigenvalue.re > 0.0);
+        Ok((m.eigenvalue, other_unstable))
+    }
+
+    /// The sensitivities at a root (q, λ) with the slopes σ_q, ω_q = ∂ Im λ/∂q there
+    /// (module docs).
+    fn gradient(
+        &mut self,
+        mach: f64,
+        alpha: f64,
+        q: f64,
+        eigenvalue: Complex<f64>,
+        slope: Complex<f64>,
+    ) -> Result<[f64; 4], StabilityError> {
+        let (lm, _) = self.critical(mach + MACH_STEP, alpha, q, eigenvalue)?;
+        let (la, _) = self.critical(mach, alpha + ALPHA_STEP_RAD, q, eigenvalue)?;
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let dq_dm = -(lm.re - eigenvalue.re) / MACH_STEP / slope.re;
+        let dq_da = -(la.re - eigenvalue.re) / ALPHA_STEP_RAD / slope.re;
+        // f_F(M, α) = Im λ(q_F(M, α); M, α)/2π
+        let df_dm = ((lm.im - eigenvalue.im) / MACH_STEP + slope.im * dq_dm) / two_pi;
+        let df_da = ((la.im - eigenvalue.im) / ALPHA_STEP_RAD + slope.im * dq_da) / two_pi;
+        Ok([dq_dm, dq_da, df_dm, df_da])
+    }
+}
+
+impl FlutterTracker {
+    /// The flutter outputs at (M, α) (module docs); `search` runs the full search there.
+    pub fn outputs(
+        &mut self,
+        ctx: &mut TrackingContext<'_>,
+        mach: f64,
+        alpha: f64,
+        search: impl FnOnce(&mut TrackingContext<'_>) -> Result<FlutterResult, StabilityError>,
+    ) -> Result<FlutterEstimate, StabilityError> {
+        if let Some(a) = self.anchor {
+            let near_anchor =
+                (mach - a.mach).abs() <= ANCHOR_MACH && (alpha - a.alpha).abs() <= ANCHOR_ALPHA_RAD;
+            match self.point {
+                Some(p) if near_anchor => {
+                    if (mach - p.mach).abs() <= TRACK_MACH
+                        && (alpha - p.alpha).abs() <= TRACK_ALPHA_RAD
+                    {
+                        return Ok(p.estimate(mach, alpha));
+                    }
+                    if let Some(next) = self.track(ctx, &p, mach, alpha)? {
+                        self.point = Some(next);
+                        self.trackings += 1;
+                        return Ok(next.estimate(mach, alpha));
+                    }
+                }
+                None if near_anchor
+                    && (mach - a.mach).abs() <= TRACK_MACH
+                    && (alpha - a.alpha).abs() <= TRACK_ALPHA_RAD =>
+                {
+                    return Ok(a.estimate);
+                }
+                _ => {}
+            }
+        }
+        let r = search(ctx)?;
+        self.searches += 1;
+        let estimate = FlutterEstimate {
+            q_flutter: r.q_flutter,
+            location: r.location,
+            frequency_hz: r.frequency_hz.unwrap_or(0.0),
+        };
+        self.anchor = Some(Anchor {
+            mach,
+            alpha,
+            estimate,
+        });
+        self.point = None;
+        if let (Some(q), Some(FlutterLocation::Crossing)) = (r.q_flutter, r.location) {
+            // the critical eigenvalue at the root and its slope in q
+            let omega = 2.0 * std::f64::consts::PI * estimate.frequency_hz;
+            let reference = Complex::new(0.0, omega);
+            let (l0, _) = ctx.critical(mach, alpha, q, reference)?;
+            let dq = Q_STEP * q;
+            let (l1, _) = ctx.critical(mach, alpha, q - dq, l0)?;
+            let slope = (l0 - l1) / dq;
+            let sigma_q = slope.re;
+            if sigma_q > 0.0 {
+                let gradient = ctx.gradient(mach, alpha, q, l0, slope)?;
+                self.point = Some(TrackedPoint {
+                    mach,
+                    alpha,
+                    q_flutter: q,
+                    frequency_hz: estimate.frequency_hz,
+                    eigenvalue: l0,
+                    sigma_q,
+                    gradient,
+                });
+            }
+        }
+        Ok(estimate)
+    }
+
+    /// The root at (M, α) by secant steps from the expansion of `p`; None if the tracking
+    /// cannot vouch for it (module docs).
+    fn track(
+        &self,
+        ctx: &mut TrackingContext<'_>,
+        p: &TrackedPoint,
+        mach: f64,
+        alpha: f64,
+    ) -> Result<Option<TrackedPoint>, StabilityError> {
+        let q_low = FlutterAnalysis::new(ctx.model, mach, alpha, ctx.params).q_lowest();
+        let q_max = ctx.params.q_max;
+        let in_range = |q: f64| q.is_finite() && q > q_low && q <= q_max;
+        let mut q0 = p.estimate(mach, alpha).q_flutter.unwrap_or(p.q_flutter);
+        if !in_range(q0) {
+            return Ok(None);
+        }
+        let Ok((mut l0, _)) = ctx.critical(mach, alpha, q0, p.eigenvalue) else {
+            return Ok(None);
+        };
+        let mut slope = Complex::new(p.sigma_q, 0.0);
+        for _ in 0..MAX_SECANT_STEPS {
+            let q1 = q0 - l0.re / slope.re;
+            if !in_range(q1) {
+                return Ok(None);
+            }
+            let Ok((l1, other_unstable)) = ctx.critical(mach, alpha, q1, l0) else {
+                return Ok(None);
+            };
+            let converged = (q1 - q0).abs() <= ROOT_TOLERANCE * q1;
+            if q1 != q0 {
+                slope = (l1 - l0) / (q1 - q0);
+            }
+            (q0, l0) = (q1, l1);
+            if slope.re.is_nan() || slope.re <= 0.0 {
+                return Ok(None);
+            }
+            if converged {
+                if other_unstable {
+                    return Ok(None);
+                }
+                let Ok(gradient) = ctx.gradient(mach, alpha, q0, l0, slope) else {
+                    return Ok(None);
+                };
+                return Ok(Some(TrackedPoint {
+                    mach,
+                    alpha,
+                    q_flutter: q0,
+                    frequency_hz: l0.im / (2.0 * std::f64::consts::PI),
+                    eigenvalue: l0,
+                    sigma_q: slope.re,
+                    gradient,
+                }));
+            }
+        }
+        Ok(None)
+    }
+}

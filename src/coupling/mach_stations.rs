@@ -1,0 +1,271 @@
+//! The lifting-surface correction tabulated at Mach stations and interpolated, so that the
+//! loads are continuous and cheap in Mach number (lifting-surface.md, "Time domain": the
+//! correction depends on M only, not on q∞).
+//!
+//! A table is anchored at the Mach number it is started at, M₀, with stations uniform in
+//! s = ln β, β = √(M² − 1): s_i = s₀ + i Δs ([`STATION_SPACING`]), so that they crowd
+//! where the correction varies fast (its terms go as 1/β and with the Mach-cone angle;
+//! ΔM = β² Δs / M: 0.05 at M 1.3, 0.17 at M 2.2, 0.32 at M 3.5). Every station is a [`ModalCorrection`] built
+//! with the lag roots γ_l of M₀ ([`ModalCorrection::with_lag_roots`]), so that the lag
+//! states x_l (ẋ_l = −(γ_l U/b) x_l + ẋ) mean the same at every station and the fit's
+//! coefficient matrices A₀, A₁, A₂, A_{2+l} can be blended. Between stations M_i and
+//! M_{i+1}, at t = (M − M_i)/ΔM, the coefficients are the cubic Lagrange interpolation of
+//! the four stations i − 1 … i + 2 (the four stations i … i + 3 next to the lowest
+//! valid station, [`LOWEST_STATION_MACH`]):
+//!
+//! A(M) = Σ_j ℓ_j(t) A^(j), ℓ_j the Lagrange basis on the nodes −1, 0, 1, 2,
+//!
+//! continuous in M with an error O(Δs⁴ ∂⁴A/∂s⁴) (measured against fresh builds in the
+//! module's tests and `tests/flight.rs`). At a station itself the station's own correction
+//! is returned (bit for bit the correction of [`ModalCorrection::for_model`] at M₀), and
+//! only that station is built. Stations are built when the flight first needs them and
+//! kept; the interpolated correction at a Mach number is a function of M alone (not of the
+//! order in which stations were built), so a restored FMU state reproduces it bit for bit.
+
+use super::aeroelastic::AeroelasticModel;
+use super::correction::{CorrectionError, ModalCorrection};
+use std::collections::BTreeMap;
+use std::ops::Add;
+use std::sync::Arc;
+
+/// Spacing Δs of the Mach stations in s = ln √(M² − 1).
+pub const STATION_SPACING: f64 = 0.1;
+
+/// s = ln β = ln √(M² − 1) of Mach `mach` (> 1).
+fn log_beta(mach: f64) -> f64 {
+    0.5 * (mach * mach - 1.0).ln()
+}
+
+/// The Mach number of s = ln β.
+fn mach_of(s: f64) -> f64 {
+    (2.0 * s).exp().add(1.0).sqrt()
+}
+
+/// Lowest Mach number of a station used for interpolation: below it the correction
+/// varies too fast (β → 0) for the stations' spacing; the stencil moves up instead.
+pub const LOWEST_STATION_MACH: f64 = 1.05;
+
+/// The correction of one model at stations in Mach number (module docs).
+#[derive(Clone, Debug)]
+pub struct MachStations {
+    origin: f64,
+    static_temperature: Option<f64>,
+    roots: Vec<f64>,
+    stations: BTreeMap<i64, Arc<ModalCorrection>>,
+}
+
+impl MachStations {
+    /// The table of `model` anchored at `mach` (the station M₀ built), None with strip
+    /// aerodynamics.
+    pub fn new(
+        model: &AeroelasticModel,
+        mach: f64,
+        static_temperature: Option<f64>,
+    ) -> Result<Option<Self>, CorrectionError> {
+        let Some(roots) = ModalCorrection::lag_roots_at(model, mach, static_temperature)? else {
+            return Ok(None);
+        };
+        let mut table = Self {
+            origin: mach,
+            static_temperature,
+            roots,
+            stations: BTreeMap::new(),
+        };
+        table.station(model, 0)?;
+        Ok(Some(table))
+    }
+
+    /// The Mach number M₀ the stations are anchored at.
+    pub fn origin(&self) -> f64 {
+        self.origin
+    }
+
+    /// The lag roots γ_l shared by every station.
+    pub fn lag_roots(&self) -> &[f64] {
+        &self.roots
+    }
+
+    /// Stations built so far.
+    pub fn built(&self) -> usize {
+        self.stations.len()
+    }
+
+    /// Mach number of station `i` (station 0 is M₀ itself).
+    pub fn station_mach(&self, i: i64) -> f64 {
+        if i == 0 {
+            self.origin
+        } else {
+            mach_of(log_beta(self.origin) + i as f64 * STATION_SPACING)
+        }
+    }
+
+    /// The position of `mach` in station units, (s − s₀)/Δs.
+    fn position(&self, mach: f64) -> f64 {
+        (log_beta(mach) - log_beta(self.origin)) / STATION_SPACING
+    }
+
+    /// Station `i`, built if it is not yet.
+    fn station(
+        &mut self,
+        model: &AeroelasticModel,
+        i: i64,
+    ) -> Result<Arc<ModalCorrection>, CorrectionError> {
+        if let Some(s) = self.stations.get(&i) {
+            return Ok(s.clone());
+        }
+        let mach = self.station_mach(i);
+        let c = ModalCorrection::with_lag_roots(
+            model,
+            mach,
+            self.static_temperature,
+            Some(&self.roots),
+        )?
+        .expect("a table exists only for the lifting-surface aerodynamics");
+        let c = Arc::new(c);
+        self.stations.insert(i, c.clone());
+        Ok(c)
+    }
+
+    /// The stations (first index) and the position t of `mach` in the stencil's second
+    /// interval, or the station itself when `mach` is one.
+    fn stencil(&self, mach: f64) -> (i64, f64) {
+        let s = self.position(mach);
+        let i = s.floor() as i64;
+        let lowest = self.position(LOWEST_STATION_MACH).ceil() as i64;
+        let first = (i - 1).max(lowest);
+        (first, s - first as f64)
+    }
+
+    /// The correction at Mach `mach` (module docs): a station's own, or the cubic
+    /// interpolation of four; builds the stations it needs.
+    pub fn at(
+        &mut self,
+        model: &AeroelasticModel,
+        mach: f64,
+    ) -> Result<Arc<ModalCorrection>, CorrectionError> {
+        if mach == self.origin {
+            return self.station(model, 0);
+        }
+        let (first, t) = self.stencil(mach);
+        let stations = (0..4)
+            .map(|j| self.station(model, first + j))
+            .collect::<Result<Vec<_>, _>>()?;
+        // Lagrange basis on the nodes 0, 1, 2, 3 at t
+        let nodes = [0.0, 1.0, 2.0, 3.0];
+        let weights: Vec<f64> = (0..4)
+            .map(|j| {
+                (0..4)
+                    .filter(|&m| m != j)
+                    .map(|m| (t - nodes[m]) / (nodes[j] - nodes[m]))
+                    .product()
+            })
+            .collect();
+        let refs: Vec<(&ModalCorrection, f64)> =
+            stations.iter().map(|s| &**s).zip(weights).collect();
+        Ok(Arc::new(ModalCorrection::blend(mach, &refs)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aerodynamics::gas::free_stream::highest_dynamic_pressure;
+    use crate::aerodynamics::loads::AeroSettings;
+    use crate::aerodynamics::Aerodynamics;
+    use crate::coupling::stability::{FlutterAnalysis, FlutterParams};
+    use crate::geometry::Fin;
+    use nalgebra::Complex;
+
+    fn atm() -> AeroelasticModel {
+        let settings = AeroSettings {
+            aerodynamics: Aerodynamics::LiftingSurface {
+                boxes: crate::aerodynamics::lifting_surface::DEFAULT_BOXES,
+                lags: 2,
+            },
+            ..AeroSettings::default()
+        };
+        AeroelasticModel::new(&Fin::default(), settings).unwrap()
+    }
+
+    /// Largest |ΔQ_a(ik) − ΔQ_b(ik)| over the fitted range relative to the largest |ΔQ_b|.
+    fn harmonic_difference(a: &ModalCorrection, b: &ModalCorrection, k_max: f64) -> f64 {
+        let (mut diff, mut size) = (0.0f64, 0.0f64);
+        for j in 0..=20 {
+            let s = Complex::new(0.0, k_max * j as f64 / 20.0);
+            let (qa, qb) = (a.fit.at(s), b.fit.at(s));
+            diff = diff.max((qa - &qb).iter().map(|z| z.norm()).fold(0.0, f64::max));
+            size = size.max(qb.iter().map(|z| z.norm()).fold(0.0, f64::max));
+        }
+        diff / size
+    }
+
+    /// The station M₀ is the correction of `for_model` bit for bit, and the shared lag roots
+    /// are those `for_model` chooses there.
+    #[test]
+    fn the_origin_station_is_the_plain_correction() {
+        let model = atm();
+        let mut table = MachStations::new(&model, 2.51, None).unwrap().unwrap();
+        let plain = ModalCorrection::for_model(&model, 2.51, None)
+            .unwrap()
+            .unwrap();
+        let at = table.at(&model, 2.51).unwrap();
+        assert_eq!(at.fit, plain.fit);
+        assert_eq!(table.built(), 1);
+    }
+
+    /// Interpolation against fresh builds with the same lag roots at 21 Mach numbers
+    /// between the stations of three tables (M 1.3, 2.2 and 3.5 onwards: the fitted ΔQ(ik)
+    /// over the fitted range), and the flutter q with the interpolated correction against
+    /// the plain correction of each Mach number (its own lag roots). Fresh builds scatter in
+    /// Mach by themselves (the spanwise box count Δy = Δx/β changes in steps): the ΔQ
+    /// difference of fresh builds 0.005 apart in Mach is printed beside.
+    #[test]
+    fn interpolation_error_between_stations() {
+        let model = atm();
+        let (mut worst, mut worst_q) = (0.0f64, 0.0f64);
+        for origin in [1.3, 2.2, 3.5] {
+            let table = MachStations::new(&model, origin, None).unwrap().unwrap();
+            let mut table = table;
+            for j in 0..7 {
+                let mach = table.station_mach(0)
+                    + (table.station_mach(2) - origin) * (j as f64 + 0.5) / 7.0;
+                let interpolated = table.at(&model, mach).unwrap();
+                let fresh = |m: f64| {
+                    ModalCorrection::with_lag_roots(&model, m, None, Some(table.lag_roots()))
+                        .unwrap()
+                        .unwrap()
+                };
+                let (a, b) = (fresh(mach), fresh(mach + 0.005));
+                let k_max = a.frequencies.last().copied().unwrap();
+                let e = harmonic_difference(&interpolated, &a, k_max);
+                let scatter = harmonic_difference(&b, &a, k_max);
+                worst = worst.max(e);
+                let plain = ModalCorrection::for_model(&model, mach, None)
+                    .unwrap()
+                    .unwrap();
+                let q = |c: &ModalCorrection| {
+                    let params = FlutterParams {
+                        q_max: highest_dynamic_pressure(mach).min(200e3),
+                        ..FlutterParams::default()
+                    };
+                    FlutterAnalysis::new(&model, mach, 0.5f64.to_radians(), params)
+                        .with_correction(Some(c))
+                        .run()
+                        .unwrap()
+                        .q_flutter
+                        .unwrap()
+                };
+                let (qi, qp) = (q(&interpolated), q(&plain));
+                worst_q = worst_q.max((qi / qp - 1.0).abs());
+                println!(
+                    "M {mach:.4}: |dQ| {e:.3e} (fresh builds 0.005 apart: {scatter:.3e}), \
+                     q_F {qi:.2} vs {qp:.2} Pa ({:+.2e})",
+                    qi / qp - 1.0
+                );
+            }
+        }
+        println!("largest: |dQ| {worst:.3e}, q_F {worst_q:.3e}");
+        assert!(worst < 2e-2, "{worst}");
+        assert!(worst_q < 1e-3, "{worst_q}");
+    }
+}

@@ -1,0 +1,142 @@
+//! The FMU's outputs in flight, when Mach, q, incidence and the fin command move at every
+//! step (`cargo test --release --test flight -- --nocapture`):
+//!
+//! * the tracked flutter outputs against a full search at 200 points of random trajectories
+//!   across the envelope (Mach 1.3–4, α 0–5°, q 10–150 kPa; the ATM wing clamped and the
+//!   3 mm ATM fin on the spindle);
+//! * the loads along a slow Mach ramp are continuous (the correction interpolated between
+//!   Mach stations, not rebuilt): the largest step-to-step change of C_N against its median.
+
+use aerofin::aerodynamics::gas::free_stream::highest_dynamic_pressure;
+use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
+use aerofin::geometry::fin::{Fin, FinDefinition, Mount, MountKind};
+
+/// The ATM wing clamped, or with a 3 mm section on the spindle (k_θ 800 N·m/rad).
+fn fin(spindle: bool) -> Fin {
+    let mut d = FinDefinition::default();
+    if spindle {
+        d.section.thickness = 0.003;
+        d.mount = Mount {
+            kind: MountKind::Spindle,
+            hinge_stiffness: Some(800.0),
+            hinge_damping: None,
+            freeplay: None,
+            spindle_inertia: None,
+        };
+    }
+    Fin::new(d).unwrap()
+}
+
+/// A small deterministic generator (SplitMix64) for the trajectories.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// Tracked q_F against a full search at the same inputs (the correction in use): 4
+/// trajectories of 50 points, each point a random step from the last (Mach +0.01 drift
+/// ±0.03, α ±0.4°, q ±8 kPa), so that the tracker both tracks and, past its anchor radius,
+/// searches again.
+#[test]
+fn tracked_flutter_point_against_full_searches() {
+    let mut rng = Rng(0x5EED_F1A7);
+    let (mut worst, mut points, mut changed_mode) = (0.0f64, 0, 0);
+    for (trajectory, spindle) in [false, true, false, true].into_iter().enumerate() {
+        let mut mach = rng.uniform(1.3, 4.0);
+        let mut alpha = rng.uniform(0.0, 5.0f64.to_radians());
+        let mut q = rng.uniform(10e3, 150e3).min(highest_dynamic_pressure(mach));
+        let mut sim = Simulation::new(
+            &fin(spindle),
+            SimulationSettings::default(),
+            Inputs::new(mach, q, alpha),
+        )
+        .unwrap();
+        // a drift of 0.01 per point towards the far end of the Mach range, and noise
+        let drift = if mach < 2.65 { 0.01 } else { -0.01 };
+        let mut done = 0;
+        while done < 50 {
+            let m = (mach + drift + rng.uniform(-0.03, 0.03)).clamp(1.3, 4.0);
+            let a = (alpha + rng.uniform(-0.4, 0.4).to_radians()).clamp(0.0, 5f64.to_radians());
+            let qq =
+                (q + rng.uniform(-8e3, 8e3)).clamp(10e3, 150e3f64.min(highest_dynamic_pressure(m)));
+            if sim.set_inputs(Inputs::new(m, qq, a)).is_err() {
+                // out of the method's envelope there (detached shock): another step
+                continue;
+            }
+            (mach, alpha, q) = (m, a, qq);
+            let tracked = sim.flutter_outputs().unwrap();
+            let full = sim.full_flutter_search().unwrap();
+            done += 1;
+            points += 1;
+            match (tracked.q_flutter, full.q_flutter) {
+                (qt, Some(qf)) if qt > 0.0 => {
+                    let e = (qt / qf - 1.0).abs();
+                    worst = worst.max(e);
+                    let df = tracked.frequency_hz - full.frequency_hz.unwrap();
+                    if df.abs() > 0.05 * full.frequency_hz.unwrap() {
+                        changed_mode += 1;
+                    }
+                    assert!(
+                        e <= 1e-3,
+                        "trajectory {trajectory}, M {m:.4}, alpha {:.3} deg: tracked q_F {qt} vs {qf} Pa",
+                        a.to_degrees()
+                    );
+                }
+                (qt, None) => assert_eq!(qt, 0.0, "no flutter in range, tracked {qt}"),
+                (qt, Some(qf)) => panic!("tracked {qt} against a full search's {qf} Pa"),
+            }
+        }
+        let (searches, trackings) = sim.flutter_work();
+        println!(
+            "trajectory {trajectory} ({}): {searches} full searches, {trackings} trackings for 50 points",
+            if spindle { "spindle" } else { "clamped" }
+        );
+    }
+    println!(
+        "{points} points: largest |q_F tracked / q_F searched - 1| = {worst:.3e}; \
+         {changed_mode} with another critical frequency"
+    );
+}
+
+/// Along a slow Mach ramp (0.1 per second from M 2.2, α 1° held, the 3 mm spindle fin,
+/// 2 % structural damping, 1 ms steps over 0.6 s) the correction is interpolated between its
+/// stations at every step: the largest step-to-step change of C_N stays within 2× the
+/// median one (a rebuild of the correction at every 0.01 of Mach made it 4.9×).
+#[test]
+fn loads_are_continuous_along_a_mach_ramp() {
+    let settings = SimulationSettings {
+        structural_damping: 0.02,
+        ..SimulationSettings::default()
+    };
+    let alpha = 1f64.to_radians();
+    let mut sim = Simulation::new(&fin(true), settings, Inputs::new(2.2, 50e3, alpha)).unwrap();
+    let mut cn = Vec::new();
+    for s in 1..=600 {
+        let t = s as f64 * 1e-3;
+        sim.set_inputs(Inputs::new(2.2 + 0.1 * t, 50e3, alpha))
+            .unwrap();
+        sim.advance(1e-3).unwrap();
+        cn.push(sim.outputs().coefficients.cn);
+    }
+    let mut steps: Vec<f64> = cn.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    steps.sort_by(f64::total_cmp);
+    let (median, largest) = (steps[steps.len() / 2], steps[steps.len() - 1]);
+    println!(
+        "C_N {:.6e} -> {:.6e}: largest step change {largest:.3e} = {:.2} x the median {median:.3e}",
+        cn[0],
+        cn[cn.len() - 1],
+        largest / median
+    );
+    assert!(largest <= 2.0 * median, "{largest} vs median {median}");
+}
