@@ -140,3 +140,40 @@ fn loads_are_continuous_along_a_mach_ramp() {
     );
     assert!(largest <= 2.0 * median, "{largest} vs median {median}");
 }
+
+/// The tracker is part of the state: written and read back (before any flutter read, after
+/// a full search, after trackings) a simulation gives the same flutter outputs bit for bit
+/// along the same inputs.
+#[test]
+fn restored_state_reproduces_the_tracked_flutter_outputs() {
+    let inputs = |k: usize| {
+        let t = k as f64 * 0.05;
+        Inputs::new(2.3 + 0.2 * t, 50e3 + 2e4 * t, (0.5 + 1.5 * t).to_radians())
+    };
+    let mut sim = Simulation::new(&fin(false), SimulationSettings::default(), inputs(0)).unwrap();
+    for read_from in [0, 1, 3] {
+        let mut a = sim.clone();
+        for k in 0..read_from {
+            a.set_inputs(inputs(k)).unwrap();
+            a.flutter_outputs().unwrap();
+        }
+        let mut state = Vec::new();
+        a.write_state(&mut state);
+        let mut b = sim.clone();
+        b.read_state(&state).unwrap();
+        for k in read_from..read_from + 4 {
+            a.set_inputs(inputs(k)).unwrap();
+            b.set_inputs(inputs(k)).unwrap();
+            let (fa, fb) = (a.flutter_outputs().unwrap(), b.flutter_outputs().unwrap());
+            assert_eq!(
+                fa.q_flutter.to_bits(),
+                fb.q_flutter.to_bits(),
+                "read from {read_from}, {k}"
+            );
+            assert_eq!(fa.frequency_hz.to_bits(), fb.frequency_hz.to_bits());
+            assert_eq!(fa.zw_margin.to_bits(), fb.zw_margin.to_bits());
+        }
+        assert_eq!(a.flutter_work(), b.flutter_work());
+    }
+    sim.flutter_outputs().unwrap();
+}

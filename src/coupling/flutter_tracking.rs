@@ -16,7 +16,8 @@
 //! moved beyond [`TRACK_MACH`] or [`TRACK_ALPHA_RAD`] from it, the root is found again at
 //! the new inputs by secant steps from that expansion (each step one linearisation and
 //! eigen-solution; the critical eigenvalue is the one nearest to the last one), and its
-//! sensitivities by one-sided differences ([`MACH_STEP`], [`ALPHA_STEP_RAD`]).
+//! sensitivities by one-sided differences ([`MACH_STEP`], [`ALPHA_STEP_RAD`]); the Mach
+//! sensitivity only once Mach moves (a held Mach number needs no correction but its own).
 //!
 //! A full search is made instead (a new anchor) when
 //! * there is no anchor yet, or the inputs are beyond [`ANCHOR_MACH`] or
@@ -77,10 +78,14 @@ pub struct TrackedPoint {
     pub frequency_hz: f64,
     /// Critical eigenvalue at the root \[1/s\].
     pub eigenvalue: Complex<f64>,
-    /// ∂σ/∂q at the root \[1/(s·Pa)\] (the secant's slope).
-    pub sigma_q: f64,
-    /// ∂q_F/∂M \[Pa\], ∂q_F/∂α \[Pa/rad\], ∂f_F/∂M \[Hz\], ∂f_F/∂α \[Hz/rad\].
+    /// ∂λ/∂q at the root \[1/(s·Pa)\] (the secant's slope; σ_q = Re > 0).
+    pub slope: Complex<f64>,
+    /// ∂q_F/∂M \[Pa\], ∂q_F/∂α \[Pa/rad\], ∂f_F/∂M \[Hz\], ∂f_F/∂α \[Hz/rad\]; the Mach
+    /// parts are 0 until `mach_known`.
     pub gradient: [f64; 4],
+    /// Whether the Mach parts of `gradient` were computed: only once Mach moves from the
+    /// point (a held Mach number needs no interpolated correction beside its own).
+    pub mach_known: bool,
 }
 
 impl TrackedPoint {
@@ -166,8 +171,10 @@ impl TrackingContext<'_> {
         Ok((m.eigenvalue, other_unstable))
     }
 
-    /// The sensitivities at a root (q, λ) with the slopes σ_q, ω_q = ∂ Im λ/∂q there
-    /// (module docs).
+    /// The sensitivities in incidence (and with `mach`, in Mach number) at a root (q, λ)
+    /// with the slope ∂λ/∂q there (module docs): [∂q_F/∂M, ∂q_F/∂α, ∂f_F/∂M, ∂f_F/∂α],
+    /// the Mach parts 0 without `mach`.
+    #[allow(clippy::too_many_arguments)]
     fn gradient(
         &mut self,
         mach: f64,
@@ -175,16 +182,34 @@ impl TrackingContext<'_> {
         q: f64,
         eigenvalue: Complex<f64>,
         slope: Complex<f64>,
+        with_mach: bool,
     ) -> Result<[f64; 4], StabilityError> {
-        let (lm, _) = self.critical(mach + MACH_STEP, alpha, q, eigenvalue)?;
-        let (la, _) = self.critical(mach, alpha + ALPHA_STEP_RAD, q, eigenvalue)?;
         let two_pi = 2.0 * std::f64::consts::PI;
-        let dq_dm = -(lm.re - eigenvalue.re) / MACH_STEP / slope.re;
-        let dq_da = -(la.re - eigenvalue.re) / ALPHA_STEP_RAD / slope.re;
-        // f_F(M, α) = Im λ(q_F(M, α); M, α)/2π
-        let df_dm = ((lm.im - eigenvalue.im) / MACH_STEP + slope.im * dq_dm) / two_pi;
-        let df_da = ((la.im - eigenvalue.im) / ALPHA_STEP_RAD + slope.im * dq_da) / two_pi;
+        // q_F(p) from σ(q_F(p), p) = 0, f_F(p) = Im λ(q_F(p), p)/2π (implicit function theorem)
+        let sensitivity = |l: Complex<f64>, step: f64| {
+            let d = (l - eigenvalue) / step;
+            let dq = -d.re / slope.re;
+            (dq, (d.im + slope.im * dq) / two_pi)
+        };
+        let (la, _) = self.critical(mach, alpha + ALPHA_STEP_RAD, q, eigenvalue)?;
+        let (dq_da, df_da) = sensitivity(la, ALPHA_STEP_RAD);
+        let (dq_dm, df_dm) = if with_mach {
+            let (lm, _) = self.critical(mach + MACH_STEP, alpha, q, eigenvalue)?;
+            sensitivity(lm, MACH_STEP)
+        } else {
+            (0.0, 0.0)
+        };
         Ok([dq_dm, dq_da, df_dm, df_da])
+    }
+
+    /// `p` with the Mach parts of its sensitivities.
+    fn with_mach_gradient(&mut self, p: &TrackedPoint) -> Result<TrackedPoint, StabilityError> {
+        let g = self.gradient(p.mach, p.alpha, p.q_flutter, p.eigenvalue, p.slope, true)?;
+        Ok(TrackedPoint {
+            gradient: [g[0], p.gradient[1], g[2], p.gradient[3]],
+            mach_known: true,
+            ..*p
+        })
     }
 }
 
@@ -201,10 +226,14 @@ impl FlutterTracker {
             let near_anchor =
                 (mach - a.mach).abs() <= ANCHOR_MACH && (alpha - a.alpha).abs() <= ANCHOR_ALPHA_RAD;
             match self.point {
-                Some(p) if near_anchor => {
+                Some(mut p) if near_anchor => {
                     if (mach - p.mach).abs() <= TRACK_MACH
                         && (alpha - p.alpha).abs() <= TRACK_ALPHA_RAD
                     {
+                        if mach != p.mach && !p.mach_known {
+                            p = ctx.with_mach_gradient(&p)?;
+                            self.point = Some(p);
+                        }
                         return Ok(p.estimate(mach, alpha));
                     }
                     if let Some(next) = self.track(ctx, &p, mach, alpha)? {
@@ -243,17 +272,17 @@ impl FlutterTracker {
             let dq = Q_STEP * q;
             let (l1, _) = ctx.critical(mach, alpha, q - dq, l0)?;
             let slope = (l0 - l1) / dq;
-            let sigma_q = slope.re;
-            if sigma_q > 0.0 {
-                let gradient = ctx.gradient(mach, alpha, q, l0, slope)?;
+            if slope.re > 0.0 {
+                let gradient = ctx.gradient(mach, alpha, q, l0, slope, false)?;
                 self.point = Some(TrackedPoint {
                     mach,
                     alpha,
                     q_flutter: q,
                     frequency_hz: estimate.frequency_hz,
                     eigenvalue: l0,
-                    sigma_q,
+                    slope,
                     gradient,
+                    mach_known: false,
                 });
             }
         }
@@ -279,7 +308,7 @@ impl FlutterTracker {
         let Ok((mut l0, _)) = ctx.critical(mach, alpha, q0, p.eigenvalue) else {
             return Ok(None);
         };
-        let mut slope = Complex::new(p.sigma_q, 0.0);
+        let mut slope = p.slope;
         for _ in 0..MAX_SECANT_STEPS {
             let q1 = q0 - l0.re / slope.re;
             if !in_range(q1) {
@@ -300,7 +329,9 @@ impl FlutterTracker {
                 if other_unstable {
                     return Ok(None);
                 }
-                let Ok(gradient) = ctx.gradient(mach, alpha, q0, l0, slope) else {
+                // (the Mach parts now if Mach moves, else once it does)
+                let with_mach = mach != p.mach;
+                let Ok(gradient) = ctx.gradient(mach, alpha, q0, l0, slope, with_mach) else {
                     return Ok(None);
                 };
                 return Ok(Some(TrackedPoint {
@@ -309,8 +340,9 @@ impl FlutterTracker {
                     q_flutter: q0,
                     frequency_hz: l0.im / (2.0 * std::f64::consts::PI),
                     eigenvalue: l0,
-                    sigma_q: slope.re,
+                    slope,
                     gradient,
+                    mach_known: with_mach,
                 }));
             }
         }

@@ -693,8 +693,12 @@ impl Simulation {
                 }
                 modal.set_delta(delta);
                 modal.set_correction(ops.clone());
+                // The inputs are held over the next communication step (zero-order hold):
+                // the acceleration the step starts from is the one consistent with them
+                // (the displacement and velocity are continuous, the acceleration jumps with
+                // the loads), so that the step's predictor starts from the new loads.
                 self.resultants = modal
-                    .resultants(&self.model, &self.fs, &self.state)
+                    .initial_acceleration(&self.model, &self.fs, &mut self.state)
                     .map_err(|e| SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)))?;
             }
             Stepper::Linear(lti) => {
@@ -1166,11 +1170,12 @@ impl Simulation {
             ]),
         }
         match &f.point {
-            None => out.extend([0.0; 11]),
+            None => out.extend([0.0; 14]),
             Some(p) => {
                 out.extend([1.0, p.mach, p.alpha, p.q_flutter, p.frequency_hz]);
-                out.extend([p.eigenvalue.re, p.eigenvalue.im, p.sigma_q]);
+                out.extend([p.eigenvalue.re, p.eigenvalue.im, p.slope.re, p.slope.im]);
                 out.extend(p.gradient);
+                out.push(f64::from(u8::from(p.mach_known)));
             }
         }
         out.extend([f.searches as f64, f.trackings as f64]);
@@ -1271,7 +1276,7 @@ impl Simulation {
             pitching_moment: r[2],
             hinge_moment: r[3],
         };
-        let f = take(18)?;
+        let f = take(20)?;
         let count = |v: f64| {
             (v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53))
                 .then_some(v as u64)
@@ -1296,10 +1301,11 @@ impl Simulation {
                 q_flutter: f[8],
                 frequency_hz: f[9],
                 eigenvalue: nalgebra::Complex::new(f[10], f[11]),
-                sigma_q: f[12],
-                gradient: [f[13], f[14], f[15], f[16]],
+                slope: nalgebra::Complex::new(f[12], f[13]),
+                gradient: [f[14], f[15], f[16], f[17]],
+                mach_known: f[18] == 1.0,
             }),
-            searches: count(f[17])?,
+            searches: count(f[19])?,
             trackings: count(take(1)?[0])?,
         };
         let st = take(8)?;
