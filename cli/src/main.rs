@@ -2,7 +2,7 @@
 //! interface specification, kept outside the repository; the fin file format is documented
 //! in `docs/fin-format.md`).
 //!
-//! Subcommands: `modes`, `steady`, `simulate`, `flutter`, `envelope`. Each takes `--fin
+//! Subcommands: `modes`, `steady`, `simulate`, `flutter`, `envelope`, `lco`, `linearize`. Each takes `--fin
 //! FILE.json` (default: the embedded ATM wing) and `--json`. `steady` and `simulate` go
 //! through [`aerofin::coupling::simulation::Simulation`], the code the FMU runs, so that
 //! their numbers equal the FMU's bitwise.
@@ -10,6 +10,7 @@
 mod args;
 mod flutter;
 mod lco;
+mod linearize;
 mod output;
 mod plot;
 mod simulate;
@@ -92,6 +93,15 @@ enum Command {
         after_help = "Examples:\n  aerofin lco --fin spindle.json --mach 2.51 --alpha 0 --q-max 120000 --plot lco.png\n  aerofin lco --fin spindle.json --mach 2.51 --alpha 0 --q 65000 --json"
     )]
     Lco(lco::LcoArgs),
+    /// The continuous-time linear state-space model (A, B, C, D) about the static
+    /// equilibrium: states (modal displacements, velocities, the lifting-surface
+    /// correction's lag states), inputs (alpha, delta [rad]), outputs (tip deflections and
+    /// twist, hinge moment, CN, CM, CH, fin rotation, actuator moment), exact derivatives.
+    #[command(
+        allow_negative_numbers = true,
+        after_help = "Examples:\n  aerofin linearize --mach 2.51 --q 50000 --alpha 1 --json > lin.json\n  aerofin linearize --fin examples/fins/atm_spindle.json --mach 2.51 --q 50000 --alpha 3 --delta 0 --out lin.npz\n\nPython: m = numpy.load('lin.npz'); m['A'], m['B'], m['C'], m['D'], m['outputs'], m['output_units']."
+    )]
+    Linearize(linearize::LinearizeArgs),
 }
 
 fn main() -> ExitCode {
@@ -103,6 +113,7 @@ fn main() -> ExitCode {
         Command::Flutter(a) => flutter::flutter(a),
         Command::Envelope(a) => flutter::envelope(a),
         Command::Lco(a) => lco::lco(a),
+        Command::Linearize(a) => linearize::linearize(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

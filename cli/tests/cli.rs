@@ -810,3 +810,104 @@ fn closed_stdout_is_not_an_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked") && !err.contains("error"), "{err}");
 }
+
+/// `aerofin linearize`: the JSON keys of the interface specification, consistent shapes,
+/// the trim echoed, the .npz archive with its arrays, the outputs at the equilibrium equal
+/// to `aerofin steady`'s, and a typed error for a subsonic Mach number.
+#[test]
+fn linearize_json_npz_and_errors() {
+    let s = Scratch::new("linearize");
+    let fin = s.fin();
+    let fin = fin.to_str().unwrap();
+    let npz = s.path("lin.npz");
+    let v = json(&[
+        "linearize",
+        "--fin",
+        fin,
+        "--mach",
+        "2.51",
+        "--q",
+        "50000",
+        "--alpha",
+        "1",
+        "--json",
+        "--out",
+        npz.to_str().unwrap(),
+    ]);
+    has_keys(
+        &v,
+        &[
+            "states",
+            "inputs",
+            "outputs",
+            "A",
+            "B",
+            "C",
+            "D",
+            "mach",
+            "q",
+            "alpha_deg",
+            "delta_deg",
+        ],
+    );
+    let len = |k: &str| v[k].as_array().unwrap().len();
+    let (ns, ni, no) = (len("states"), len("inputs"), len("outputs"));
+    assert_eq!(ni, 2);
+    assert!(no >= 7);
+    assert_eq!(len("A"), ns);
+    assert_eq!(v["A"][0].as_array().unwrap().len(), ns);
+    assert_eq!((len("B"), v["B"][0].as_array().unwrap().len()), (ns, ni));
+    assert_eq!((len("C"), v["C"][0].as_array().unwrap().len()), (no, ns));
+    assert_eq!((len("D"), v["D"][0].as_array().unwrap().len()), (no, ni));
+    for k in ["states", "inputs", "outputs"] {
+        for s in v[k].as_array().unwrap() {
+            assert!(s["name"].is_string() && s["unit"].is_string(), "{k}: {s}");
+        }
+    }
+    let names: Vec<&str> = v["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["name"].as_str().unwrap())
+        .collect();
+    for name in [
+        "tip_deflection",
+        "tip_twist",
+        "hinge_moment",
+        "CN",
+        "CM",
+        "fin_rotation",
+        "actuator_moment",
+    ] {
+        assert!(names.contains(&name), "{name} missing from {names:?}");
+    }
+    assert_eq!(v["alpha_deg"].as_f64(), Some(1.0));
+    assert_eq!(v["delta_deg"].as_f64(), Some(0.0));
+    // the equilibrium's outputs are those of `aerofin steady`
+    let steady = json(&[
+        "steady", "--fin", fin, "--mach", "2.51", "--q", "50000", "--alpha", "1", "--json",
+    ]);
+    let y = v["y_equilibrium"].as_array().unwrap();
+    for (k, name) in [(0usize, "tip_deflection"), (4, "hinge_moment"), (5, "CN")] {
+        let (a, b) = (y[k].as_f64().unwrap(), steady[name].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-9 * b.abs(),
+            "{name}: linearize {a} vs steady {b}"
+        );
+    }
+    let bytes = std::fs::read(&npz).unwrap();
+    assert_eq!(&bytes[..2], b"PK");
+    let text = String::from_utf8_lossy(&bytes);
+    for entry in [
+        "A.npy",
+        "B.npy",
+        "C.npy",
+        "D.npy",
+        "outputs.npy",
+        "output_units.npy",
+    ] {
+        assert!(text.contains(entry), "{entry} missing from the archive");
+    }
+    let e = fails(&["linearize", "--mach", "0.8", "--q", "50000", "--alpha", "1"]);
+    assert!(e.contains("--mach 0.8"), "{e}");
+}

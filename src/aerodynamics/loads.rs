@@ -186,7 +186,6 @@ fn mean_angle_tangent<T: Scalar>(sa: T, sb: T, tau: T) -> (T, T) {
 struct NodalPiston {
     p_inf: f64,
     a_inf: f64,
-    tan_alpha: f64,
     order: PistonOrder,
     set: CoefficientSet,
 }
@@ -264,6 +263,7 @@ impl LocalFunction<4, 1> for NodalPiston {
 /// surface inclination ([`PistonDownwash::SurfaceInclination`], module docs), from the
 /// chain's segment flows, slopes and turn tangents; `sign` +1 upper, −1 lower.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn inclination_gauge<T: Scalar>(
     i: usize,
     sign: f64,
@@ -271,6 +271,7 @@ fn inclination_gauge<T: Scalar>(
     slope: &[T],
     turn: &[T],
     wdot: T,
+    tan_alpha: T,
     c: &NodalPiston,
 ) -> T {
     let (a, b) = (i.saturating_sub(1), i.min(flow.len() - 1));
@@ -296,12 +297,12 @@ fn inclination_gauge<T: Scalar>(
     };
     // tan δ_s = ±tan(φ − α) = ±(num − tan α den)/(num tan α + den), u1 = ±ẇ/a_SE and the
     // piston coefficients' 1/(M m²), m² = M² − 1, over one common division
-    let incl_den = num * c.tan_alpha + den;
+    let incl_den = num * tan_alpha + den;
     let a_se = t_ratio.sqrt() * c.a_inf;
     let b2 = (mach - 1.0) * (mach + 1.0);
     let (d1, d2) = (incl_den * a_se, mach * b2);
     let inv = T::cst(1.0) / (d1 * d2);
-    let u0 = mach * (num - den * c.tan_alpha) * a_se * d2 * inv * sign;
+    let u0 = mach * (num - den * tan_alpha) * a_se * d2 * inv * sign;
     let u1 = wdot * incl_den * d2 * inv * sign;
     let p_pt = piston_increment_prepared(
         p_ratio * c.p_inf,
@@ -410,6 +411,22 @@ impl AeroModel {
         wdot: &[T],
         ws: &mut AeroWorkspace<T>,
     ) -> Result<Resultants<T>, OutOfEnvelope> {
+        self.evaluate_at_incidence(fs, T::cst(fs.alpha.tan()), w, wdot, ws)
+    }
+
+    /// [`AeroModel::evaluate`] with the incidence given as `tan_alpha` = tan α (a `T`, so that
+    /// dual numbers carry ∂/∂α: the loads depend on α only through σ_{−1} = tan α, the slope
+    /// before the first turn of each march, and the inclination downwash; `fs.alpha` itself
+    /// is not read). With `tan_alpha` = tan(fs.alpha) it is [`AeroModel::evaluate`].
+    /// Allocation-free.
+    pub fn evaluate_at_incidence<T: Scalar>(
+        &self,
+        fs: &FreeStream,
+        tan_alpha: T,
+        w: &[T],
+        wdot: &[T],
+        ws: &mut AeroWorkspace<T>,
+    ) -> Result<Resultants<T>, OutOfEnvelope> {
         let (nc, nc1) = (self.n_c, self.n_c + 1);
         let zero = T::cst(0.0);
         if fs.dynamic_pressure == 0.0 {
@@ -429,12 +446,10 @@ impl AeroModel {
             });
         }
         let (mut fz, mut fx, mut my) = (zero, zero, zero);
-        let tan_alpha = fs.alpha.tan();
         let (p_inf, a_inf) = (fs.pressure, fs.speed_of_sound);
         let nodal = NodalPiston {
             p_inf,
             a_inf,
-            tan_alpha,
             order: self.settings.piston_order,
             set: self.settings.coefficients,
         };
@@ -532,7 +547,9 @@ impl AeroModel {
                 if inclination {
                     let turn = &ws.turn[c * nc..(c + 1) * nc];
                     for (i, g) in gauge.iter_mut().enumerate() {
-                        *g = inclination_gauge(i, sign, flow, slope, turn, wdot[i], &nodal);
+                        *g = inclination_gauge(
+                            i, sign, flow, slope, turn, wdot[i], tan_alpha, &nodal,
+                        );
                     }
                 } else if !lanes {
                     for (i, g) in gauge.iter_mut().enumerate() {

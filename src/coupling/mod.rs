@@ -13,4 +13,5 @@ pub mod lti;
 pub mod newmark;
 pub mod simulation;
 pub mod stability;
+pub mod state_space;
 pub mod time_history;

@@ -147,7 +147,7 @@ pub fn march<T: Scalar>(
     for k in 0..x.len() - 1 {
         slope[k] = (z[k + 1] - z[k]) / (x[k + 1] - x[k]);
     }
-    march_slopes(surface, strip, mach_inf, alpha.tan(), slope, flow)
+    march_slopes(surface, strip, mach_inf, T::cst(alpha.tan()), slope, flow)
 }
 
 /// Marches one surface given its segment slopes σ_k = dz/dx = tan φ_k (leading edge
@@ -156,17 +156,19 @@ pub fn march<T: Scalar>(
 /// The turns are formed from tangents only, tan(φ_k − φ_{k−1}) = (σ_k − σ_{k−1})/
 /// (1 + σ_k σ_{k−1}) with σ_{−1} = tan α, i.e. δ = atan2(±(σ_k − σ_{k−1}), 1 + σ_k σ_{k−1})
 /// (upper +, lower −) — the same angle as the difference of the φ, without evaluating
-/// them. Each turn goes to [`turn_from_tangents`]. Allocation-free.
+/// them. Each turn goes to [`turn_from_tangents`]. `tan_alpha` = tan α is a `T` so that
+/// dual numbers can carry ∂/∂α (the incidence enters the march only as σ_{−1}).
+/// Allocation-free.
 pub fn march_slopes<T: Scalar>(
     surface: Surface,
     strip: usize,
     mach_inf: f64,
-    tan_alpha: f64,
+    tan_alpha: T,
     slope: &[T],
     flow: &mut [SegmentFlow<T>],
 ) -> Result<(), OutOfEnvelope> {
     let mut state = MarchState::free_stream(mach_inf);
-    let mut previous = T::cst(tan_alpha);
+    let mut previous = tan_alpha;
     for (k, (&sk, out)) in slope.iter().zip(flow.iter_mut()).enumerate() {
         let rise = sk - previous;
         let num = match surface {
@@ -207,7 +209,7 @@ pub const MAX_CHAINS: usize = 4;
 pub fn march_chains<T: Scalar>(
     chains: &[(usize, Surface)],
     mach_inf: f64,
-    tan_alpha: f64,
+    tan_alpha: T,
     n: usize,
     slope: &[T],
     flow: &mut [SegmentFlow<T>],
@@ -216,7 +218,7 @@ pub fn march_chains<T: Scalar>(
     let count = chains.len();
     assert!(count <= MAX_CHAINS);
     let mut state = [MarchState::<T>::free_stream(mach_inf); MAX_CHAINS];
-    let mut previous = [T::cst(tan_alpha); MAX_CHAINS];
+    let mut previous = [tan_alpha; MAX_CHAINS];
     let mut rise = [T::cst(0.0); MAX_CHAINS];
     let mut den = [T::cst(1.0); MAX_CHAINS];
     let mut tau = [T::cst(0.0); MAX_CHAINS];
