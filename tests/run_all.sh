@@ -13,7 +13,7 @@ cargo build --release -p aerofin-cli
 if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv
 fi
-.venv/bin/pip install --quiet --disable-pip-version-check fmpy libcosimpy matplotlib "dask[distributed]" pyarrow pytest
+.venv/bin/pip install --quiet --disable-pip-version-check fmpy libcosimpy matplotlib "dask[distributed]" pyarrow pytest control
 FMU=target/fmu/AeroelasticFin.fmu
 .venv/bin/fmpy validate "$FMU"
 .venv/bin/python tests/fmpy_check.py "$FMU"

@@ -1,6 +1,6 @@
 """The Python examples at a small size (pytest).
 
-    .venv/bin/pip install fmpy matplotlib "dask[distributed]" pytest
+    .venv/bin/pip install fmpy matplotlib "dask[distributed]" pytest control
     cargo run --release -p fmu-build && cargo build --release -p aerofin-cli
     .venv/bin/python -m pytest -q tests/test_examples.py
 
@@ -11,7 +11,10 @@ values, strips: the stiff end near the clamped fin) and examples/envelope_sweep.
 timeout; checks exit status 0, that the CSV and PNG files exist and are non-empty, that each
 PNG is larger than 100 x 100 pixels with more than 1 % of its pixels differing from the
 background colour, and that the Dask results equal the sequential ones exactly.
-Environment: AEROFIN_FMU (default target/fmu/AeroelasticFin.fmu).
+Also examples/servo_elastic_loop.py (10 x 22 mesh): both loops' margins printed, both closed
+loops stable, the Bode PNG drawn.
+Environment: AEROFIN_FMU (default target/fmu/AeroelasticFin.fmu), AEROFIN_BIN (default
+target/release/aerofin).
 """
 
 import csv
@@ -89,7 +92,7 @@ def test_missile_pitch_loop_with_freeplay(tmp_path, fmu):
     check_png(png)
 
 
-AEROFIN = os.path.join(ROOT, "target", "release", "aerofin")
+AEROFIN = os.environ.get("AEROFIN_BIN", os.path.join(ROOT, "target", "release", "aerofin"))
 
 
 @pytest.mark.skipif(not os.path.exists(AEROFIN), reason="no target/release/aerofin (cargo build --release -p aerofin-cli)")
@@ -121,3 +124,19 @@ def test_envelope_sweep_dask_equals_sequential(tmp_path, fmu):
         assert math.isfinite(float(r["q_flutter"])) and float(r["q_flutter"]) > 0
     check_png(tmp_path / "dask.png")
     check_png(tmp_path / "seq.png")
+
+
+@pytest.mark.skipif(not os.path.exists(AEROFIN), reason="no target/release/aerofin (cargo build --release -p aerofin-cli)")
+def test_servo_elastic_loop(tmp_path):
+    pytest.importorskip("control")
+    png = tmp_path / "servo.png"
+    out = run(["examples/servo_elastic_loop.py", "--aerofin", AEROFIN, "--mesh", "small", "--plot", str(png)])
+    margins = [line for line in out.splitlines() if "gain margin" in line]
+    assert len(margins) == 2, out  # the flexible and the rigid fin
+    for line in margins:
+        gm_db = float(line.split("gain margin")[1].split("dB")[0])
+        pm = float(line.split("phase margin")[1].split("deg")[0])
+        assert gm_db > 0 and pm > 0, line
+        assert "closed loop stable" in line, line
+    assert "flexible fin" in out and "rigid    fin" in out
+    check_png(png)
