@@ -3,7 +3,12 @@
 //! ```text
 //! cargo run --release -p fmu-build                       # writes target/fmu/AeroelasticFin.fmu
 //! cargo run --release -p fmu-build -- --model-description-only OUT.xml
+//! cargo run --release -p fmu-build -- --fmi3-model-description-only OUT.xml
 //! ```
+//!
+//! The full build also writes `<target dir>/fmu/AeroelasticFin-fmi3.fmu`, the FMI 3.0
+//! Co-Simulation FMU: the same library in `binaries/x86_64-linux/`, its model description
+//! from the same variable table.
 //!
 //! The full build runs `cargo build --release --lib -p aerofin` (the cdylib), generates
 //! `modelDescription.xml` and `documentation/index.html` from the library's variable table,
@@ -13,10 +18,13 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 
-const USAGE: &str = "usage: fmu-build [--model-description-only OUT]\n\
+const USAGE: &str =
+    "usage: fmu-build [--model-description-only OUT | --fmi3-model-description-only OUT]\n\
     \n\
-    Without arguments: build the release cdylib and write target/fmu/AeroelasticFin.fmu.\n\
-    --model-description-only OUT: write only modelDescription.xml to OUT.";
+    Without arguments: build the release cdylib and write target/fmu/AeroelasticFin.fmu (FMI 2.0)\n\
+    and target/fmu/AeroelasticFin-fmi3.fmu (FMI 3.0), the same library in both.\n\
+    --model-description-only OUT: write only the FMI 2.0 modelDescription.xml to OUT.\n\
+    --fmi3-model-description-only OUT: write only the FMI 3.0 modelDescription.xml to OUT.";
 
 fn workspace_root() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -86,6 +94,16 @@ fn build_fmu() -> Result<PathBuf, String> {
         &fmu_build::documentation_html(),
     )
     .map_err(|e| format!("{}: {e}", out.display()))?;
+    let out3 = target_dir.join("fmu").join("AeroelasticFin-fmi3.fmu");
+    fmu_build::write_fmu_at(
+        &out3,
+        &fmu_build::model_description_fmi3_xml(),
+        fmu_build::BINARY_PATH_FMI3,
+        &so,
+        &fmu_build::documentation_fmi3_html(),
+    )
+    .map_err(|e| format!("{}: {e}", out3.display()))?;
+    println!("wrote {}", out3.display());
     Ok(out)
 }
 
@@ -96,6 +114,11 @@ fn main() -> ExitCode {
         [flag, out] if flag == "--model-description-only" => {
             let out = PathBuf::from(out);
             write_file(&out, &fmu_build::model_description_xml())
+                .map(|()| println!("wrote {}", out.display()))
+        }
+        [flag, out] if flag == "--fmi3-model-description-only" => {
+            let out = PathBuf::from(out);
+            write_file(&out, &fmu_build::model_description_fmi3_xml())
                 .map(|()| println!("wrote {}", out.display()))
         }
         [flag] if flag == "--help" || flag == "-h" => {

@@ -196,7 +196,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             fmu_type: fmuType,
             guid,
             resource_location: resources,
-            callbacks,
+            callbacks: callbacks.into(),
             logging_on: to_bool(loggingOn),
         }) {
             Ok(inst) => Box::into_raw(inst).cast(),

@@ -35,6 +35,7 @@ use super::model_api::{
 };
 use super::state::{self, Reader, StateFormatError, Writer};
 use super::types::{fmi2CallbackFunctions, fmi2FMUstate, fmi2Status, Fmi2StatusKind};
+use super::types3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, status3};
 use super::variables::{BaseType, Causality, Initial, Kind, ModelInfo, Variability, Variable};
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -238,16 +239,60 @@ const STATUS_CATEGORIES: u8 = LogCategory::StatusWarning.bit()
     | LogCategory::StatusDiscard.bit()
     | LogCategory::StatusError.bit();
 
+/// The host an instance reports to: the FMI 2.0 callbacks (`fmi2CallbackLogger`, a
+/// `printf` format), or the FMI 3.0 instance environment and `fmi3LogMessageCallback`
+/// (plain text). The instance's calling sequence and checks are the same for both; an
+/// FMI 3.0 host reads the function names of the messages in their FMI 3.0 form
+/// ([`fmi3_message`]).
+#[derive(Clone, Copy, Debug)]
+pub enum Host {
+    Fmi2(fmi2CallbackFunctions),
+    Fmi3 {
+        environment: fmi3InstanceEnvironment,
+        log: Option<fmi3LogMessageCallback>,
+    },
+}
+
+impl From<fmi2CallbackFunctions> for Host {
+    fn from(c: fmi2CallbackFunctions) -> Self {
+        Host::Fmi2(c)
+    }
+}
+
+/// The FMI 3.0 name of the FMI 2.0 function a message of the glue starts with (the glue
+/// names its calls in FMI 2.0 terms, [`Call::name`]); other text is unchanged.
+pub fn fmi3_message(message: &str) -> String {
+    const RENAMED: [(&str, &str); 12] = [
+        ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+        ("fmi2GetReal", "fmi3GetFloat64"),
+        ("fmi2SetReal", "fmi3SetFloat64"),
+        ("fmi2GetInteger", "fmi3GetInt32/fmi3GetInt64"),
+        ("fmi2SetInteger", "fmi3SetInt32/fmi3SetInt64"),
+        ("fmi2Instantiate", "fmi3InstantiateCoSimulation"),
+        ("fmi2GetFMUstate", "fmi3GetFMUState"),
+        ("fmi2SetFMUstate", "fmi3SetFMUState"),
+        ("fmi2FreeFMUstate", "fmi3FreeFMUState"),
+        ("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize"),
+        ("fmi2SerializeFMUstate", "fmi3SerializeFMUState"),
+        ("fmi2DeSerializeFMUstate", "fmi3DeserializeFMUState"),
+    ];
+    let mut out = message.to_string();
+    for (old, new) in RENAMED {
+        out = out.replace(old, new);
+    }
+    out.replace("fmi2", "fmi3")
+}
+
 /// The logger: the host's callback, the instance name, and the enabled categories.
 pub struct Sink<'a> {
     name: &'a CStr,
-    callbacks: &'a fmi2CallbackFunctions,
+    callbacks: &'a Host,
     mask: u8,
 }
 
 impl<'a> Sink<'a> {
     /// A sink for `name`, with the categories of `mask` enabled.
-    pub fn new(name: &'a CStr, callbacks: &'a fmi2CallbackFunctions, mask: u8) -> Self {
+    pub fn new(name: &'a CStr, callbacks: &'a Host, mask: u8) -> Self {
         Self {
             name,
             callbacks,
@@ -271,7 +316,27 @@ impl<'a> Sink<'a> {
         if !self.enabled(category) {
             return;
         }
-        let Some(logger) = self.callbacks.logger else {
+        let callbacks = match self.callbacks {
+            Host::Fmi2(c) => c,
+            Host::Fmi3 { environment, log } => {
+                let Some(log) = log else { return };
+                // Cannot fail: the interior NULs are replaced.
+                let text =
+                    CString::new(fmi3_message(message).replace('\0', " ")).unwrap_or_default();
+                // SAFETY: `log` is the host's fmi3LogMessageCallback; both strings are
+                // NUL-terminated and outlive the call.
+                unsafe {
+                    log(
+                        *environment,
+                        status3(status),
+                        category.c_name().as_ptr(),
+                        text.as_ptr(),
+                    );
+                }
+                return;
+            }
+        };
+        let Some(logger) = callbacks.logger else {
             return;
         };
         // Cannot fail: the interior NULs are replaced.
@@ -281,7 +346,7 @@ impl<'a> Sink<'a> {
         // matches the "%s" conversion.
         unsafe {
             logger(
-                self.callbacks.componentEnvironment,
+                callbacks.componentEnvironment,
                 self.name.as_ptr(),
                 status,
                 category.c_name().as_ptr(),
@@ -438,7 +503,7 @@ pub struct Snapshot<M> {
 pub struct Instance<M: CoSimModel> {
     magic: u64,
     name: CString,
-    callbacks: fmi2CallbackFunctions,
+    callbacks: Host,
     log_mask: AtomicU8,
     model_hash: u128,
     resource_dir: Option<PathBuf>,
@@ -468,7 +533,7 @@ pub struct InstantiateArgs<'a> {
     /// `fmuResourceLocation` (`None` if null).
     pub resource_location: Option<&'a CStr>,
     /// The host's callbacks (copied).
-    pub callbacks: fmi2CallbackFunctions,
+    pub callbacks: Host,
     /// `loggingOn`.
     pub logging_on: bool,
 }
@@ -1552,7 +1617,7 @@ mod tests {
             fmu_type: 1,
             guid: Some(&guid),
             resource_location: None,
-            callbacks: callbacks(),
+            callbacks: callbacks().into(),
             logging_on: false,
         })
         .unwrap()
@@ -1588,7 +1653,7 @@ mod tests {
             fmu_type: 0,
             guid: None,
             resource_location: None,
-            callbacks: callbacks(),
+            callbacks: callbacks().into(),
             logging_on: true,
         });
         assert!(matches!(r, Err(InstantiateError::NotCoSimulation(0))));
@@ -1597,7 +1662,7 @@ mod tests {
             fmu_type: 1,
             guid: Some("{00000000-0000-0000-0000-000000000000}"),
             resource_location: Some(c"file:///tmp/r/"),
-            callbacks: callbacks(),
+            callbacks: callbacks().into(),
             logging_on: true,
         });
         assert!(matches!(r, Err(InstantiateError::GuidMismatch { .. })));

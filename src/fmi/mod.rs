@@ -1,4 +1,4 @@
-//! The FMI 2.0 Co-Simulation layer: the C ABI of the FMU over the safe model API.
+//! The FMI 2.0 and FMI 3.0 Co-Simulation layer: the C ABI of the FMU over the safe model API.
 //!
 //! Generic: nothing here names a particular model's variables; the fin's table and glue are
 //! `crate::model`, as the Reference-FMUs keep `fmi2Functions.c` apart from each model's
@@ -19,15 +19,20 @@
 //! * [`state`]: the versioned, checksummed format of serialised FMU states.
 //! * [`resource`]: parsing of `fmuResourceLocation`.
 //! * [`types`]: the C types of `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h`.
-//! * [`exports`]: the `#[no_mangle] extern "C"` functions.
+//! * [`exports`]: the `#[no_mangle] extern "C"` functions of FMI 2.0.
+//! * [`types3`], [`exports3`]: the same for FMI 3.0 Co-Simulation, over the same
+//!   [`instance`] (the FMI 3.0 calling sequence of a Co-Simulation FMU without event mode,
+//!   clocks or configuration mode maps one to one on FMI 2.0's).
 
 pub mod exports;
+pub mod exports3;
 pub mod instance;
 pub mod model_api;
 pub mod model_description;
 pub mod resource;
 pub mod state;
 pub mod types;
+pub mod types3;
 pub mod variables;
 
 pub use model_api::{

@@ -1,0 +1,265 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="AeroelasticFin" instantiationToken="{a7939946-4677-9128-65f1-30923974f314}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="K">
+      <BaseUnit K="1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <EnumerationType name="PistonCoefficients" description="Coefficient set of local piston theory">
+      <Item name="VanDyke" value="1" description="Donovan / Van Dyke coefficients at the local Mach number"/>
+      <Item name="Lighthill" value="2" description="Lighthill&apos;s hypersonic coefficients 1, (gamma+1)/4, (gamma+1)/12"/>
+      <Item name="Nastran" value="3" description="MSC NASTRAN piston theory: Van Dyke c1, c2 with Lighthill c3"/>
+      <Item name="ShockCorrected" value="4" description="Van Dyke with the oblique-shock third-order term in compression"/>
+    </EnumerationType>
+    <EnumerationType name="Formulation" description="Formulation of the coupled aeroelastic dynamics">
+      <Item name="modal" value="1" description="Nonlinear, in the retained normal modes"/>
+      <Item name="full_order" value="2" description="Nonlinear, in all unconstrained finite-element DOF"/>
+      <Item name="linearised" value="3" description="Linearised about the static aeroelastic equilibrium"/>
+    </EnumerationType>
+    <EnumerationType name="Aerodynamics" description="Aerodynamics of the loads">
+      <Item name="LiftingSurface" value="1" description="SE/LPT with the linear supersonic lifting-surface correction (tip and root Mach cones, sweep, frequency dependence)"/>
+      <Item name="Strip" value="2" description="SE/LPT on 2-D strips alone"/>
+    </EnumerationType>
+    <EnumerationType name="PistonDownwash" description="Steady normal velocity w0 about which local piston theory is expanded">
+      <Item name="Motion" value="1" description="w0 = 0: the SE flow is tangent to the deformed surface, LPT sees the motion-induced normal velocity only"/>
+      <Item name="SurfaceInclination" value="2" description="w0 = V_SE tan(surface inclination), the dissertation&apos;s form (counts the steady turn twice; for comparison)"/>
+    </EnumerationType>
+    <EnumerationType name="MountKind" description="Root mount of the fin">
+      <Item name="Clamped" value="1" description="Root chord fully clamped"/>
+      <Item name="Spindle" value="2" description="All-movable fin: rigid root rib pitching about the hinge axis, held by the actuator (stiffness, damping, free-play)"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Model events: structural model built, equilibrium found"/>
+    <Category name="logStatusWarning" description="Messages accompanying fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages accompanying fmi2Discard"/>
+    <Category name="logStatusError" description="Messages accompanying fmi2Error"/>
+    <Category name="logAll" description="Verbose trace of every FMI call and internal step"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="4294967295" description="Simulation time (the independent variable; set by fmi3DoStep)" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="Mach" valueReference="0" description="Free-stream Mach number (must be &gt; 1)" causality="input" variability="continuous" unit="1" min="1.0" start="2.51"/>
+    <Float64 name="q" valueReference="1" description="Free-stream dynamic pressure" causality="input" variability="continuous" unit="Pa" min="0.0" start="50000.0"/>
+    <Float64 name="alpha" valueReference="2" description="Fin incidence (angle of attack), positive nose up" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0.008726646259971648"/>
+    <Float64 name="delta" valueReference="3" description="Commanded fin deflection (actuator command) of a spindle-mounted fin, positive nose up; ignored by a clamped fin" causality="input" variability="continuous" unit="rad" displayUnit="deg" start="0.0"/>
+    <Float64 name="tip_deflection" valueReference="100" description="Transverse deflection of the tip at mid-chord" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="tip_le_deflection" valueReference="101" description="Transverse deflection of the tip leading edge" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="tip_te_deflection" valueReference="102" description="Transverse deflection of the tip trailing edge" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="tip_twist" valueReference="103" description="Elastic twist of the tip chord, positive nose up" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
+    <Float64 name="hinge_moment" valueReference="104" description="Aerodynamic moment about the hinge axis x = hinge.x_root, positive nose up" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="CN" valueReference="105" description="Normal-force coefficient (S_ref = planform area)" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="CA" valueReference="106" description="Axial-force coefficient" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="CM" valueReference="107" description="Pitching-moment coefficient about the root leading edge (mean aerodynamic chord)" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="CL" valueReference="108" description="Lift coefficient" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="CD" valueReference="109" description="Drag coefficient" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="CH" valueReference="110" description="Hinge-moment coefficient" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="flutter_margin" valueReference="111" description="1 - q/q_flutter at the current Mach number and incidence (1 in still air, 0 at flutter)" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="q_flutter" valueReference="112" description="Flutter dynamic pressure at the current Mach number and incidence (0: no flutter in the search range; gamma/2 Mach^2 x 0.3734 Pa, the lowest q resolved, when a mode is unstable there already: flutter at or below that q)" causality="output" variability="continuous" initial="calculated" unit="Pa"/>
+    <Float64 name="flutter_frequency" valueReference="113" description="Frequency of the flutter mode at q_flutter" causality="output" variability="continuous" initial="calculated" unit="Hz"/>
+    <Float64 name="zw_flutter_margin" valueReference="114" description="Normalised Zimmerman-Weissenburger flutter margin of the coupling mode pair" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="min_damping_ratio" valueReference="115" description="Smallest damping ratio of the linearised aeroelastic modes" causality="output" variability="continuous" initial="calculated" unit="1"/>
+    <Float64 name="fin_rotation" valueReference="116" description="Pitch rotation of a spindle-mounted fin about the hinge axis, positive nose up (0 when clamped)" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
+    <Float64 name="actuator_moment" valueReference="117" description="Moment of the actuator on a spindle-mounted fin, -k D(theta - delta) - c dtheta/dt, positive nose up (0 when clamped)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="lco_amplitude" valueReference="118" description="Free-play limit-cycle amplitude of the fin rotation at the current inputs (describing function, the largest stable one; 0 when none)" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
+    <Float64 name="x[1]" valueReference="200" description="Modal coordinate of mode 1 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[2]" valueReference="201" description="Modal coordinate of mode 2 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[3]" valueReference="202" description="Modal coordinate of mode 3 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[4]" valueReference="203" description="Modal coordinate of mode 4 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[5]" valueReference="204" description="Modal coordinate of mode 5 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[6]" valueReference="205" description="Modal coordinate of mode 6 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[7]" valueReference="206" description="Modal coordinate of mode 7 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[8]" valueReference="207" description="Modal coordinate of mode 8 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[9]" valueReference="208" description="Modal coordinate of mode 9 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[10]" valueReference="209" description="Modal coordinate of mode 10 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[11]" valueReference="210" description="Modal coordinate of mode 11 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[12]" valueReference="211" description="Modal coordinate of mode 12 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[13]" valueReference="212" description="Modal coordinate of mode 13 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[14]" valueReference="213" description="Modal coordinate of mode 14 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[15]" valueReference="214" description="Modal coordinate of mode 15 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="x[16]" valueReference="215" description="Modal coordinate of mode 16 (mass-normalised modes; 0 beyond the retained modes)" causality="output" variability="continuous" initial="calculated"/>
+    <Float64 name="planform.root_chord" valueReference="300" description="Root chord c_r" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="planform.tip_chord" valueReference="301" description="Tip chord c_t" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="planform.span" valueReference="302" description="Span b (root to tip)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.22"/>
+    <Float64 name="planform.sweep_le" valueReference="303" description="Leading-edge sweep angle" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966" start="0.5235987755982988"/>
+    <Float64 name="section.thickness" valueReference="304" description="Thickness t of the flat" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.002"/>
+    <Float64 name="section.le_bevel" valueReference="305" description="Streamwise length of the leading-edge bevel" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.015"/>
+    <Float64 name="section.te_bevel" valueReference="306" description="Streamwise length of the trailing-edge bevel" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.015"/>
+    <Float64 name="material.youngs_modulus" valueReference="307" description="Young&apos;s modulus E" causality="parameter" variability="fixed" initial="exact" unit="Pa" min="0.0" start="73100000000.0"/>
+    <Float64 name="material.poisson_ratio" valueReference="308" description="Poisson&apos;s ratio nu" causality="parameter" variability="fixed" initial="exact" unit="1" min="-1.0" max="0.5" start="0.33"/>
+    <Float64 name="material.density" valueReference="309" description="Density rho" causality="parameter" variability="fixed" initial="exact" unit="kg/m3" min="0.0" start="2780.0"/>
+    <Int32 name="mesh.chordwise" valueReference="310" description="Number of chordwise elements" causality="parameter" variability="fixed" initial="exact" min="3" start="20"/>
+    <Int32 name="mesh.spanwise" valueReference="311" description="Number of spanwise elements" causality="parameter" variability="fixed" initial="exact" min="1" start="44"/>
+    <Int32 name="modes" valueReference="312" description="Number of retained normal modes" causality="parameter" variability="fixed" initial="exact" min="1" max="16" start="6"/>
+    <Float64 name="hinge.x_root" valueReference="313" description="Chordwise position of the spanwise hinge axis, from the root leading edge" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.05"/>
+    <Enumeration name="mount.kind" valueReference="314" description="Root mount: clamped, or a spindle on the hinge axis held by the actuator" causality="parameter" variability="fixed" initial="exact" declaredType="MountKind" start="1"/>
+    <Float64 name="mount.hinge_stiffness" valueReference="315" description="Actuator (hinge) stiffness k_theta of a spindle mount (ignored when clamped)" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" min="0.0" start="800.0"/>
+    <Float64 name="mount.hinge_damping" valueReference="316" description="Viscous hinge damping c_theta of a spindle mount (ignored when clamped)" causality="parameter" variability="fixed" initial="exact" unit="N.m.s/rad" min="0.0" start="0.0"/>
+    <Float64 name="mount.freeplay" valueReference="317" description="Free-play half-width g of the actuator of a spindle mount (0: a linear spring; ignored when clamped)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0.0" max="0.1" start="0.0"/>
+    <Float64 name="mount.spindle_inertia" valueReference="318" description="Spindle and actuator inertia I_s about the hinge axis (ignored when clamped)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="0.0"/>
+    <Int32 name="solver.piston_order" valueReference="400" description="Order of local piston theory" causality="parameter" variability="fixed" initial="exact" min="1" max="3" start="3"/>
+    <Enumeration name="solver.piston_coefficients" valueReference="401" description="Coefficient set of local piston theory" causality="parameter" variability="fixed" initial="exact" declaredType="PistonCoefficients" start="1"/>
+    <Enumeration name="solver.formulation" valueReference="402" description="Formulation of the coupled dynamics" causality="parameter" variability="fixed" initial="exact" declaredType="Formulation" start="1"/>
+    <Float64 name="solver.structural_damping" valueReference="403" description="Modal structural damping ratio zeta_s" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="1.0" start="0.0"/>
+    <Float64 name="solver.dt" valueReference="404" description="Internal time step of the Newmark scheme (0 = T_min/pi^2)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.0"/>
+    <Float64 name="solver.coupling_tolerance" valueReference="405" description="Relative tolerance of the strong-coupling iteration" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" start="1e-10"/>
+    <Int32 name="solver.max_coupling_iterations" valueReference="406" description="Iteration cap of the strong-coupling iteration per sub-step" causality="parameter" variability="fixed" initial="exact" min="1" start="50"/>
+    <Boolean name="solver.start_at_equilibrium" valueReference="407" description="Start at the static aeroelastic equilibrium (true) or undeformed (false)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Float64 name="solver.static_temperature" valueReference="408" description="Free-stream static temperature (0 = standard atmosphere at the static pressure)" causality="parameter" variability="fixed" initial="exact" unit="K" min="0.0" start="0.0"/>
+    <Float64 name="solver.initial_modal_velocity" valueReference="409" description="Initial velocity of modal coordinate solver.perturb_mode, for disturbance studies" causality="parameter" variability="fixed" initial="exact" unit="1/s" start="0.0"/>
+    <Int32 name="solver.perturb_mode" valueReference="410" description="Mode that receives solver.initial_modal_velocity" causality="parameter" variability="fixed" initial="exact" min="1" max="16" start="1"/>
+    <Enumeration name="solver.aerodynamics" valueReference="411" description="Aerodynamics: SE/LPT with the lifting-surface correction, or strips alone" causality="parameter" variability="fixed" initial="exact" declaredType="Aerodynamics" start="1"/>
+    <Int32 name="solver.lifting_surface_boxes" valueReference="412" description="Mach boxes along the root chord of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact" min="8" max="400" start="24"/>
+    <Int32 name="solver.lag_terms" valueReference="413" description="Lag terms of the rational function approximation of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact" min="0" max="4" start="2"/>
+    <Enumeration name="solver.piston_downwash" valueReference="414" description="Steady downwash w0 of local piston theory: 0 (Motion) or the surface inclination" causality="parameter" variability="fixed" initial="exact" declaredType="PistonDownwash" start="1"/>
+    <Float64 name="solver.reduced_loads_tolerance" valueReference="415" description="0: exact SE/LPT loads in the modal sub-iteration; &gt; 0: the reduced-order cubic load model (at most 8 modes), fitted at a held flight condition, with its measured relative error within this value (e.g. 1e-8), exact outside its trust region" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" max="0.01" start="0.0"/>
+    <Float64 name="f[1]" valueReference="500" description="Natural frequency of structural mode 1 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[2]" valueReference="501" description="Natural frequency of structural mode 2 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[3]" valueReference="502" description="Natural frequency of structural mode 3 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[4]" valueReference="503" description="Natural frequency of structural mode 4 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[5]" valueReference="504" description="Natural frequency of structural mode 5 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[6]" valueReference="505" description="Natural frequency of structural mode 6 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[7]" valueReference="506" description="Natural frequency of structural mode 7 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[8]" valueReference="507" description="Natural frequency of structural mode 8 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[9]" valueReference="508" description="Natural frequency of structural mode 9 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[10]" valueReference="509" description="Natural frequency of structural mode 10 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[11]" valueReference="510" description="Natural frequency of structural mode 11 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[12]" valueReference="511" description="Natural frequency of structural mode 12 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[13]" valueReference="512" description="Natural frequency of structural mode 13 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[14]" valueReference="513" description="Natural frequency of structural mode 14 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[15]" valueReference="514" description="Natural frequency of structural mode 15 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="f[16]" valueReference="515" description="Natural frequency of structural mode 16 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="mass" valueReference="520" description="Mass of the fin" causality="calculatedParameter" variability="fixed" initial="calculated" unit="kg"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="100" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="101" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="102" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="103" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="104" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="105" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="106" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="107" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="108" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="109" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="110" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="111" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="112" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="113" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="114" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="115" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="116" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="117" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="118" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="200" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="201" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="202" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="203" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="204" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="205" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="206" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="207" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="208" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="209" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="210" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="211" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="212" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="213" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="214" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="215" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
+    <InitialUnknown valueReference="100"/>
+    <InitialUnknown valueReference="101"/>
+    <InitialUnknown valueReference="102"/>
+    <InitialUnknown valueReference="103"/>
+    <InitialUnknown valueReference="104"/>
+    <InitialUnknown valueReference="105"/>
+    <InitialUnknown valueReference="106"/>
+    <InitialUnknown valueReference="107"/>
+    <InitialUnknown valueReference="108"/>
+    <InitialUnknown valueReference="109"/>
+    <InitialUnknown valueReference="110"/>
+    <InitialUnknown valueReference="111"/>
+    <InitialUnknown valueReference="112"/>
+    <InitialUnknown valueReference="113"/>
+    <InitialUnknown valueReference="114"/>
+    <InitialUnknown valueReference="115"/>
+    <InitialUnknown valueReference="116"/>
+    <InitialUnknown valueReference="117"/>
+    <InitialUnknown valueReference="118"/>
+    <InitialUnknown valueReference="200"/>
+    <InitialUnknown valueReference="201"/>
+    <InitialUnknown valueReference="202"/>
+    <InitialUnknown valueReference="203"/>
+    <InitialUnknown valueReference="204"/>
+    <InitialUnknown valueReference="205"/>
+    <InitialUnknown valueReference="206"/>
+    <InitialUnknown valueReference="207"/>
+    <InitialUnknown valueReference="208"/>
+    <InitialUnknown valueReference="209"/>
+    <InitialUnknown valueReference="210"/>
+    <InitialUnknown valueReference="211"/>
+    <InitialUnknown valueReference="212"/>
+    <InitialUnknown valueReference="213"/>
+    <InitialUnknown valueReference="214"/>
+    <InitialUnknown valueReference="215"/>
+    <InitialUnknown valueReference="500"/>
+    <InitialUnknown valueReference="501"/>
+    <InitialUnknown valueReference="502"/>
+    <InitialUnknown valueReference="503"/>
+    <InitialUnknown valueReference="504"/>
+    <InitialUnknown valueReference="505"/>
+    <InitialUnknown valueReference="506"/>
+    <InitialUnknown valueReference="507"/>
+    <InitialUnknown valueReference="508"/>
+    <InitialUnknown valueReference="509"/>
+    <InitialUnknown valueReference="510"/>
+    <InitialUnknown valueReference="511"/>
+    <InitialUnknown valueReference="512"/>
+    <InitialUnknown valueReference="513"/>
+    <InitialUnknown valueReference="514"/>
+    <InitialUnknown valueReference="515"/>
+    <InitialUnknown valueReference="520"/>
+  </ModelStructure>
+</fmiModelDescription>
