@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{a7939946-4677-9128-65f1-30923974f314}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
-  <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{cb49a745-a8f1-518a-55bf-7384d22e6769}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
+  <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>

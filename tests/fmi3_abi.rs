@@ -60,6 +60,17 @@ struct Api {
     serialize: unsafe extern "C" fn(Inst, *mut c_void, *mut u8, usize) -> c_int,
     deserialize: unsafe extern "C" fn(Inst, *const u8, usize, *mut *mut c_void) -> c_int,
     enter_event_mode: unsafe extern "C" fn(Inst) -> c_int,
+    directional: unsafe extern "C" fn(
+        Inst,
+        *const c_uint,
+        usize,
+        *const c_uint,
+        usize,
+        *const f64,
+        usize,
+        *mut f64,
+        usize,
+    ) -> c_int,
     terminate: unsafe extern "C" fn(Inst) -> c_int,
 }
 
@@ -103,6 +114,7 @@ fn api() -> &'static Api {
                 serialize: sym(h, "fmi3SerializeFMUState"),
                 deserialize: sym(h, "fmi3DeserializeFMUState"),
                 enter_event_mode: sym(h, "fmi3EnterEventMode"),
+                directional: sym(h, "fmi3GetDirectionalDerivative"),
                 terminate: sym(h, "fmi3Terminate"),
             }
         }
@@ -370,4 +382,80 @@ fn errors_of_undeclared_capabilities() {
         assert!(!m.contains("fmi2"), "{m}");
         assert_eq!((api.exit_init)(std::ptr::null_mut()), common::ERROR);
     }
+}
+
+/// fmi3GetDirectionalDerivative equals fmi2GetDirectionalDerivative bit for bit (every
+/// output on a seed in all four inputs at once) at the same state; nSeed is checked.
+#[test]
+fn directional_derivatives_equal_fmi2() {
+    let f3 = Fmi3::try_new(&common::guid()).unwrap_or_else(|m| panic!("{:?}", m.0.lock().unwrap()));
+    let f2 = common::Instance::new("fin2");
+    let api = api();
+    unsafe {
+        assert_eq!((api.enter_init)(f3.c, 0, 0.0, 0.0, 0, 0.0), common::OK);
+        assert_eq!((api.exit_init)(f3.c), common::OK);
+    }
+    f2.initialize(None);
+    let (mut t, h) = (0.0, 1e-3);
+    for _ in 0..3 {
+        f3.step(t, h);
+        assert_eq!(f2.do_step(t, h), common::OK);
+        t += h;
+    }
+    let outputs: Vec<c_uint> = aerofin::model::INFO
+        .variables
+        .iter()
+        .filter(|v| v.causality == aerofin::fmi::variables::Causality::Output)
+        .filter(|v| v.kind.base_type() == aerofin::fmi::variables::BaseType::Real)
+        .map(|v| v.value_reference)
+        .collect();
+    let knowns = [vr::MACH, vr::Q, vr::ALPHA, vr::DELTA];
+    let seed = [0.3, 1e-4, 2.0, 0.5];
+    let (mut a, mut b) = (vec![0.0; outputs.len()], vec![0.0; outputs.len()]);
+    unsafe {
+        let s = (api.directional)(
+            f3.c,
+            outputs.as_ptr(),
+            outputs.len(),
+            knowns.as_ptr(),
+            4,
+            seed.as_ptr(),
+            4,
+            a.as_mut_ptr(),
+            a.len(),
+        );
+        assert_eq!(s, common::OK, "{:?}", f3.last());
+        let s = (common::fmu().api.get_directional_derivative)(
+            f2.c,
+            outputs.as_ptr(),
+            outputs.len(),
+            knowns.as_ptr(),
+            4,
+            seed.as_ptr(),
+            b.as_mut_ptr(),
+        );
+        assert_eq!(s, common::OK);
+        assert_eq!(
+            (api.directional)(
+                f3.c,
+                outputs.as_ptr(),
+                1,
+                knowns.as_ptr(),
+                4,
+                seed.as_ptr(),
+                3,
+                a.as_mut_ptr(),
+                1
+            ),
+            common::ERROR
+        );
+    }
+    assert!(
+        f3.last().unwrap().1.contains("nSeed = 3"),
+        "{:?}",
+        f3.last()
+    );
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b));
+    assert!(a.iter().any(|&d| d != 0.0));
 }

@@ -414,6 +414,23 @@ impl AeroModel {
         self.evaluate_at_incidence(fs, T::cst(fs.alpha.tan()), w, wdot, ws)
     }
 
+    /// [`AeroModel::evaluate_at_incidence`] with the free-stream Mach number given as a `T`
+    /// as well (`mach` = fs.mach for the value; dual numbers carry ∂/∂M∞ at fixed P∞, a∞:
+    /// M∞ enters the loads only as the march's upstream state). The loads are P∞ times a
+    /// function of (M∞, α, w, ẇ/a∞): the derivatives in P∞ and a∞ follow from that
+    /// (`coupling::output_derivatives`). Allocation-free.
+    pub fn evaluate_at_flow<T: Scalar>(
+        &self,
+        fs: &FreeStream,
+        mach: T,
+        tan_alpha: T,
+        w: &[T],
+        wdot: &[T],
+        ws: &mut AeroWorkspace<T>,
+    ) -> Result<Resultants<T>, OutOfEnvelope> {
+        self.evaluate_impl(fs, mach, tan_alpha, w, wdot, ws)
+    }
+
     /// [`AeroModel::evaluate`] with the incidence given as `tan_alpha` = tan α (a `T`, so that
     /// dual numbers carry ∂/∂α: the loads depend on α only through σ_{−1} = tan α, the slope
     /// before the first turn of each march, and the inclination downwash; `fs.alpha` itself
@@ -422,6 +439,18 @@ impl AeroModel {
     pub fn evaluate_at_incidence<T: Scalar>(
         &self,
         fs: &FreeStream,
+        tan_alpha: T,
+        w: &[T],
+        wdot: &[T],
+        ws: &mut AeroWorkspace<T>,
+    ) -> Result<Resultants<T>, OutOfEnvelope> {
+        self.evaluate_impl(fs, T::cst(fs.mach), tan_alpha, w, wdot, ws)
+    }
+
+    fn evaluate_impl<T: Scalar>(
+        &self,
+        fs: &FreeStream,
+        mach_inf: T,
         tan_alpha: T,
         w: &[T],
         wdot: &[T],
@@ -488,7 +517,7 @@ impl AeroModel {
             }
             march_chains(
                 chains,
-                fs.mach,
+                mach_inf,
                 tan_alpha,
                 nc,
                 &ws.slope,

@@ -11,6 +11,7 @@ pub mod equilibrium;
 pub mod lco;
 pub mod lti;
 pub mod newmark;
+pub mod output_derivatives;
 pub mod simulation;
 pub mod stability;
 pub mod state_space;

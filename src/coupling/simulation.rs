@@ -917,6 +917,22 @@ impl Simulation {
         }
     }
 
+    /// Modal accelerations of the current state (the modal formulation's; the full-order
+    /// formulation's are per degree of freedom).
+    pub fn modal_accelerations(&self) -> &[f64] {
+        &self.state.a
+    }
+
+    /// The lag states of the lifting-surface correction (L n, lag-major; empty without it).
+    pub fn lag_states(&self) -> &[f64] {
+        &self.state.lag
+    }
+
+    /// The free stream of the current inputs.
+    pub fn free_stream(&self) -> &FreeStream {
+        &self.fs
+    }
+
     /// Modal velocities of the current state.
     pub fn modal_velocities(&self) -> Vec<f64> {
         match self.stepper {

@@ -572,10 +572,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 }
 
 // ---------------------------------------------------------------------------------------
-// Section 2.1.9: partial derivatives (not provided)
+// Section 2.1.9: partial derivatives
 // ---------------------------------------------------------------------------------------
 
-/// `fmi2GetDirectionalDerivative`: not provided (`providesDirectionalDerivative = false`).
+/// `fmi2GetDirectionalDerivative`: the derivatives of Real outputs with respect to Real
+/// inputs at the current state ([`Instance::get_directional_derivative`]).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -586,13 +587,23 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     dvKnown: *const fmi2Real,
     dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    let _ = (vUnknown_ref, vKnown_ref, dvKnown, dvUnknown);
     on_instance(unsafe { instance(c) }, |inst| {
-        inst.unsupported(
-            Call::GetDirectionalDerivative,
-            nUnknown.max(nKnown),
-            "providesDirectionalDerivative = false",
-        )
+        // SAFETY: host contract: arrays of nUnknown / nKnown elements.
+        let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = (unsafe {
+            (
+                slice(vUnknown_ref, nUnknown),
+                slice(vKnown_ref, nKnown),
+                slice(dvKnown, nKnown),
+                slice_mut(dvUnknown, nUnknown),
+            )
+        }) else {
+            return null_argument(
+                inst,
+                Call::GetDirectionalDerivative,
+                "vUnknown_ref[], vKnown_ref[], dvKnown[] or dvUnknown[]",
+            );
+        };
+        inst.get_directional_derivative(unknowns, knowns, seed, out)
     })
 }
 

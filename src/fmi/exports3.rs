@@ -3,7 +3,7 @@
 //! the `fmi2*` ones of [`super::exports`], over the same [`Instance`].
 //!
 //! The FMU declares no event mode (`hasEventMode = false`), no clocks, no structural
-//! parameters, no intermediate update, no directional derivatives and scalar variables only
+//! parameters, no intermediate update, no adjoint derivatives and scalar variables only
 //! (every `nValues` equals `nValueReferences`). In that subset the FMI 3.0 calling sequence
 //! of Co-Simulation is FMI 2.0's: *Instantiated* → `fmi3EnterInitializationMode` (which
 //! takes the experiment, `fmi2SetupExperiment`'s arguments) → *InitializationMode* →
@@ -19,7 +19,7 @@
 //!   `String` ↔ String. The other types (`Float32`, `Int8` … `UInt64`, `Binary`, `Clock`)
 //!   have no variables: `fmi3Error` with a message, like an unknown value reference.
 //! * Functions of capabilities the FMU does not declare (event mode, clocks, configuration
-//!   mode, output derivatives, directional and adjoint derivatives, variable dependencies,
+//!   mode, output derivatives, adjoint derivatives, per-element variable dependencies,
 //!   Model Exchange and Scheduled Execution instances and their functions) return
 //!   `fmi3Error` (or null) and log why. All 75 functions of `fmi3Functions.h` are exported:
 //!   hosts (FMPy) resolve every one when they load the library.
@@ -368,7 +368,6 @@ macro_rules! unsupported {
 const NO_EVENT_MODE: &str = "the FMU has no event mode (hasEventMode = false)";
 const NO_CLOCKS: &str = "the FMU has no clocks";
 const NO_CONFIGURATION: &str = "the FMU has no structural parameters (no configuration mode)";
-const NO_DERIVATIVES: &str = "providesDirectionalDerivatives = false";
 
 unsupported!(
     /// `fmi3EnterEventMode`: no event mode.
@@ -401,19 +400,52 @@ unsupported!(
     /// `fmi3ExitConfigurationMode`: no structural parameters.
     fmi3ExitConfigurationMode() => NO_CONFIGURATION
 );
-unsupported!(
-    /// `fmi3GetDirectionalDerivative`: not provided.
-    fmi3GetDirectionalDerivative(
-        unknowns: *const fmi3ValueReference,
-        nUnknowns: usize,
-        knowns: *const fmi3ValueReference,
-        nKnowns: usize,
-        seed: *const fmi3Float64,
-        nSeed: usize,
-        sensitivity: *mut fmi3Float64,
-        nSensitivity: usize
-    ) => NO_DERIVATIVES
-);
+/// `fmi3GetDirectionalDerivative` (FMI 3.0 section 2.3.11): the derivatives of Float64
+/// outputs with respect to Float64 inputs at the current state, as
+/// `fmi2GetDirectionalDerivative` (scalars: `nSeed` = `nKnowns`, `nSensitivity` =
+/// `nUnknowns`).
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    c: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    nUnknowns: usize,
+    knowns: *const fmi3ValueReference,
+    nKnowns: usize,
+    seed: *const fmi3Float64,
+    nSeed: usize,
+    sensitivity: *mut fmi3Float64,
+    nSensitivity: usize,
+) -> fmi3Status {
+    on_instance(unsafe { instance(c) }, |inst| {
+        const NAME: &str = "fmi3GetDirectionalDerivative";
+        if nSeed != nKnowns || nSensitivity != nUnknowns {
+            return error(
+                inst,
+                NAME,
+                &format!(
+                    "nSeed = {nSeed} for nKnowns = {nKnowns}, nSensitivity = {nSensitivity} \
+                     for nUnknowns = {nUnknowns}: every variable of this FMU is a scalar"
+                ),
+            );
+        }
+        // SAFETY: host contract: arrays of the stated lengths.
+        let (Some(u), Some(k), Some(s), Some(out)) = (unsafe {
+            (
+                slice(unknowns, nUnknowns),
+                slice(knowns, nKnowns),
+                slice(seed, nSeed),
+                slice_mut(sensitivity, nSensitivity),
+            )
+        }) else {
+            return error(
+                inst,
+                NAME,
+                "unknowns[], knowns[], seed[] or sensitivity[] is a null pointer",
+            );
+        };
+        inst.get_directional_derivative(u, k, s, out)
+    })
+}
 unsupported!(
     /// `fmi3GetAdjointDerivative`: not provided.
     fmi3GetAdjointDerivative(

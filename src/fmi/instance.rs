@@ -1137,6 +1137,72 @@ impl<M: CoSimModel> Instance<M> {
         })
     }
 
+    /// `fmi2GetDirectionalDerivative` (FMI 2.0 section 2.1.9; also FMI 3.0's): checks that
+    /// every known is a Real input and every unknown a Real output (what the model
+    /// structure's dependencies speak of), then asks the model; `seed` has one value per
+    /// known, `out` one per unknown.
+    pub fn get_directional_derivative(
+        &self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> fmi2Status {
+        let call = Call::GetDirectionalDerivative;
+        self.call(call, |inner, sink| {
+            let info = M::info();
+            for (list, causality, what) in [
+                (knowns, Causality::Input, "known"),
+                (unknowns, Causality::Output, "unknown"),
+            ] {
+                for &vr in list {
+                    match info.variable(vr) {
+                        Some(v)
+                            if v.causality == causality && v.kind.base_type() == BaseType::Real => {
+                        }
+                        Some(v) => {
+                            sink.error(&format!(
+                                "{}: the {what} value reference {vr} ({}) is not a Real {}: \
+                                 the derivatives are those of the Real outputs with respect \
+                                 to the Real inputs",
+                                call.name(),
+                                v.name,
+                                causality.name()
+                            ));
+                            return fmi2Status::Error;
+                        }
+                        None => {
+                            sink.error(&format!(
+                                "{}: the {what} value reference {vr} is not a variable of \
+                                 this model",
+                                call.name()
+                            ));
+                            return fmi2Status::Error;
+                        }
+                    }
+                }
+            }
+            if seed.len() != knowns.len() || out.len() != unknowns.len() {
+                sink.error(&format!(
+                    "{}: {} seed values for {} knowns, {} results for {} unknowns",
+                    call.name(),
+                    seed.len(),
+                    knowns.len(),
+                    out.len(),
+                    unknowns.len()
+                ));
+                return fmi2Status::Error;
+            }
+            match inner
+                .model
+                .directional_derivative(unknowns, knowns, seed, out)
+            {
+                Ok(()) => fmi2Status::OK,
+                Err(e) => sink.model_error(call, &e),
+            }
+        })
+    }
+
     /// `fmi2DoStep` (FMI 2.0 section 4.2.2). No allocation unless something is logged.
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
         self.call(Call::DoStep, |inner, sink| {

@@ -271,6 +271,24 @@ pub trait CoSimModel: Clone + Send + 'static {
         )))
     }
 
+    /// `fmi2GetDirectionalDerivative` / `fmi3GetDirectionalDerivative` (FMI 2.0 section
+    /// 2.1.9, FMI 3.0 section 2.3.11): `out[i]` = Σ_j ∂unknowns[i]/∂knowns[j] · seed[j] at
+    /// the current state, the state held. The glue has checked that every known is a Real
+    /// input and every unknown a Real output, and that the lengths match. The default says
+    /// the model provides none.
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let _ = (unknowns, knowns, seed, out);
+        Err(ModelError::error(
+            "this model provides no directional derivatives",
+        ))
+    }
+
     /// `fmi2EnterInitializationMode`: the experiment is known; parameters may still change.
     fn enter_initialization(&mut self, experiment: &Experiment) -> Result<(), ModelError>;
 

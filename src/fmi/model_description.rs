@@ -91,7 +91,7 @@ pub const CAPABILITIES: Capabilities = Capabilities {
     can_not_use_memory_management_functions: true,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
-    provides_directional_derivative: false,
+    provides_directional_derivative: true,
 };
 
 /// Exponents of the SI base units and the affine map to them (`<BaseUnit>`).

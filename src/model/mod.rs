@@ -649,6 +649,74 @@ impl CoSimModel for FinModel {
         }
     }
 
+    /// The exact derivatives of the outputs with respect to the inputs at the current state
+    /// ([`crate::coupling::output_derivatives`]): the loads' outputs in Mach, q, alpha (dual
+    /// numbers), the actuator moment in delta; the state's outputs (tip deflections and
+    /// twist, x[k], fin rotation) have none. The flutter outputs are the flutter analysis
+    /// held within its recompute tolerances (Mach 0.01, alpha 0.5 deg, q 1 %): their
+    /// derivatives are those of the held values, flutter_margin = 1 - q/q_flutter giving
+    /// -1/q_flutter in q and every other one 0 (not the sensitivity of the flutter point).
+    fn directional_derivative(
+        &mut self,
+        unknowns: &[ValueReference],
+        knowns: &[ValueReference],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        use crate::coupling::output_derivatives::{output_jacobian, DerivativeError};
+        if self.sim.is_none() {
+            self.build()?;
+        }
+        let margin_q = if unknowns.contains(&vr::FLUTTER_MARGIN) {
+            let f = self.flutter_outputs()?;
+            if f.q_flutter > 0.0 {
+                -1.0 / f.q_flutter
+            } else {
+                0.0
+            }
+        } else {
+            0.0
+        };
+        let sim = self
+            .sim
+            .as_ref()
+            .ok_or_else(|| ModelError::error("the model is not initialised"))?;
+        let j = output_jacobian(sim).map_err(|e| match e {
+            DerivativeError::Formulation => ModelError::error(e.to_string()),
+            _ => ModelError::discard(e.to_string()),
+        })?;
+        let column = |k: ValueReference| match k {
+            vr::MACH => Some(0),
+            vr::Q => Some(1),
+            vr::ALPHA => Some(2),
+            vr::DELTA => Some(3),
+            _ => None,
+        };
+        for (o, &u) in out.iter_mut().zip(unknowns) {
+            let row = match u {
+                vr::HINGE_MOMENT => j.hinge_moment,
+                vr::CN => j.cn,
+                vr::CA => j.ca,
+                vr::CM => j.cm,
+                vr::CL => j.cl,
+                vr::CD => j.cd,
+                vr::CH => j.ch,
+                vr::ACTUATOR_MOMENT => j.actuator_moment,
+                vr::FLUTTER_MARGIN => [0.0, margin_q, 0.0, 0.0],
+                _ => [0.0; 4],
+            };
+            let mut sum = 0.0;
+            for (&k, &s) in knowns.iter().zip(seed) {
+                let c = column(k).ok_or_else(|| {
+                    ModelError::error(format!("value reference {k} is not an input"))
+                })?;
+                sum += row[c] * s;
+            }
+            *o = sum;
+        }
+        Ok(())
+    }
+
     fn enter_initialization(&mut self, experiment: &Experiment) -> Result<(), ModelError> {
         self.start_time = experiment.start_time;
         self.sim = None;

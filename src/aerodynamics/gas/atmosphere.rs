@@ -284,6 +284,28 @@ pub fn temperature_at_pressure(p_pa: f64) -> Result<f64, AtmosphereError> {
     invert_pressure(p_pa).map(|(h, t_m)| t_m * molar_mass_ratio(geometric_from_geopotential(h)))
 }
 
+/// d ln T / d ln P of the standard atmosphere at the pressure `p_pa` (T the kinetic
+/// temperature of [`temperature_at_pressure`]), exactly, from the layer equations of the
+/// module docs: d ln T_M/d ln P = −R* L_b/(g0 M0) in a gradient layer, 0 in an isothermal
+/// one, plus above 80 km the molar-mass ratio's slope, d ln(M/M0)/dz · dz/dH · dH/d ln P
+/// with dH/d ln P = −R* T_M/(g0 M0) (hydrostatic) and dz/dH = r0²/(r0 − H)² (the ratio is
+/// linear between its table points; at a table point, the slope of the segment above).
+pub fn log_temperature_slope_at_pressure(p_pa: f64) -> Result<f64, AtmosphereError> {
+    let (h, t_m) = invert_pressure(p_pa)?;
+    let lb = L_B[layer_of_pressure(p_pa)];
+    let mut slope = -R_AIR * lb / G0;
+    let z = geometric_from_geopotential(h);
+    if z > Z_TABLE8_M {
+        let s = ((z - Z_TABLE8_M) / DZ_TABLE8_M).min(12.0);
+        let i = (s as usize).min(11);
+        let dratio_dz = (MOLAR_MASS_RATIO[i + 1] - MOLAR_MASS_RATIO[i]) / DZ_TABLE8_M;
+        let dz_dh = (R0_M / (R0_M - h)).powi(2);
+        let dh_dlnp = -R_AIR * t_m / G0;
+        slope += dratio_dz / molar_mass_ratio(z) * dz_dh * dh_dlnp;
+    }
+    Ok(slope)
+}
+
 /// Full state at the altitude where the standard pressure is `p_pa`.
 pub fn at_pressure(p_pa: f64) -> Result<AtmosphereState, AtmosphereError> {
     invert_pressure(p_pa).map(|(h, t_m)| state(p_pa, t_m, h))
@@ -300,6 +322,24 @@ mod tests {
             (value - printed).abs() <= unit * (1.0 + 1e-9),
             "{value} vs printed {printed} (unit {unit})"
         );
+    }
+
+    /// The exact d ln T/d ln P against central differences of ln T(ln P) in every layer
+    /// and in the molar-mass band above 80 km.
+    #[test]
+    fn log_temperature_slope_against_central_differences() {
+        for p in [
+            9.0e4, 3.0e4, 1.0e4, 3.0e3, 500.0, 80.0, 10.0, 1.5, 0.8, 0.45,
+        ] {
+            let exact = log_temperature_slope_at_pressure(p).unwrap();
+            let h = 1e-6;
+            let t = |lp: f64| temperature_at_pressure(lp.exp()).unwrap().ln();
+            let fd = (t(p.ln() + h) - t(p.ln() - h)) / (2.0 * h);
+            assert!(
+                (exact - fd).abs() <= 1e-7 * exact.abs().max(1e-3),
+                "p {p}: {exact} vs {fd}"
+            );
+        }
     }
 
     #[test]

@@ -147,7 +147,14 @@ pub fn march<T: Scalar>(
     for k in 0..x.len() - 1 {
         slope[k] = (z[k + 1] - z[k]) / (x[k + 1] - x[k]);
     }
-    march_slopes(surface, strip, mach_inf, T::cst(alpha.tan()), slope, flow)
+    march_slopes(
+        surface,
+        strip,
+        T::cst(mach_inf),
+        T::cst(alpha.tan()),
+        slope,
+        flow,
+    )
 }
 
 /// Marches one surface given its segment slopes σ_k = dz/dx = tan φ_k (leading edge
@@ -162,12 +169,12 @@ pub fn march<T: Scalar>(
 pub fn march_slopes<T: Scalar>(
     surface: Surface,
     strip: usize,
-    mach_inf: f64,
+    mach_inf: T,
     tan_alpha: T,
     slope: &[T],
     flow: &mut [SegmentFlow<T>],
 ) -> Result<(), OutOfEnvelope> {
-    let mut state = MarchState::free_stream(mach_inf);
+    let mut state = MarchState::free_stream_at(mach_inf);
     let mut previous = tan_alpha;
     for (k, (&sk, out)) in slope.iter().zip(flow.iter_mut()).enumerate() {
         let rise = sk - previous;
@@ -208,7 +215,7 @@ pub const MAX_CHAINS: usize = 4;
 #[allow(clippy::too_many_arguments)]
 pub fn march_chains<T: Scalar>(
     chains: &[(usize, Surface)],
-    mach_inf: f64,
+    mach_inf: T,
     tan_alpha: T,
     n: usize,
     slope: &[T],
@@ -217,7 +224,7 @@ pub fn march_chains<T: Scalar>(
 ) -> Result<(), OutOfEnvelope> {
     let count = chains.len();
     assert!(count <= MAX_CHAINS);
-    let mut state = [MarchState::<T>::free_stream(mach_inf); MAX_CHAINS];
+    let mut state = [MarchState::<T>::free_stream_at(mach_inf); MAX_CHAINS];
     let mut previous = [tan_alpha; MAX_CHAINS];
     let mut rise = [T::cst(0.0); MAX_CHAINS];
     let mut den = [T::cst(1.0); MAX_CHAINS];
@@ -337,11 +344,18 @@ pub struct MarchState<T> {
 impl<T: Scalar> MarchState<T> {
     /// The free stream at Mach `mach` (> 1).
     pub fn free_stream(mach: f64) -> Self {
+        Self::free_stream_at(T::cst(mach))
+    }
+
+    /// The free stream at Mach `mach` as a `T` (dual numbers carry ∂/∂M∞ through the
+    /// march: the turns take their derivatives from the cotangent s = √(M² − 1), the
+    /// f64 1/s only sets their series).
+    pub fn free_stream_at(mach: T) -> Self {
         let s = ((mach - 1.0) * (mach + 1.0)).sqrt();
         Self {
-            mach: T::cst(mach),
-            mach_cotangent: T::cst(s),
-            inv_cotangent: 1.0 / s,
+            mach,
+            mach_cotangent: s,
+            inv_cotangent: 1.0 / s.re(),
             pressure_ratio: T::cst(1.0),
             temperature_ratio: T::cst(1.0),
         }
