@@ -13,6 +13,8 @@ pub mod lco;
 pub mod lti;
 pub mod mach_stations;
 pub mod newmark;
+pub mod output_derivatives;
 pub mod simulation;
 pub mod stability;
+pub mod state_space;
 pub mod time_history;
