@@ -58,7 +58,9 @@ fn check(inst: &Instance, label: &str) -> f64 {
         for (i, &o) in outputs.iter().enumerate() {
             let fd = (plus[i] - minus[i]) / (2.0 * h);
             let name = INFO.variable(o).unwrap().name;
-            if exact[i] == 0.0 {
+            // an exact derivative at the round-off of the output's own scale is a zero one
+            // (a sum of products that cancels analytically, e.g. C_N in q at rest)
+            if exact[i].abs() <= 1e-14 * y0[i].abs() / h {
                 assert!(
                     fd.abs() <= 1e-12 * y0[i].abs().max(1.0) / h,
                     "{label}: d {name}/d {k}: exact 0, central difference {fd}"

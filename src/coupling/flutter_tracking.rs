@@ -203,7 +203,7 @@ impl TrackingContext<'_> {
     }
 
     /// `p` with the Mach parts of its sensitivities.
-    fn with_mach_gradient(&mut self, p: &TrackedPoint) -> Result<TrackedPoint, StabilityError> {
+    pub fn with_mach_gradient(&mut self, p: &TrackedPoint) -> Result<TrackedPoint, StabilityError> {
         let g = self.gradient(p.mach, p.alpha, p.q_flutter, p.eigenvalue, p.slope, true)?;
         Ok(TrackedPoint {
             gradient: [g[0], p.gradient[1], g[2], p.gradient[3]],

@@ -8,15 +8,17 @@
 //! ΔM = β² Δs / M: 0.05 at M 1.3, 0.17 at M 2.2, 0.32 at M 3.5). Every station is a [`ModalCorrection`] built
 //! with the lag roots γ_l of M₀ ([`ModalCorrection::with_lag_roots`]), so that the lag
 //! states x_l (ẋ_l = −(γ_l U/b) x_l + ẋ) mean the same at every station and the fit's
-//! coefficient matrices A₀, A₁, A₂, A_{2+l} can be blended. Between stations M_i and
-//! M_{i+1}, at t = (M − M_i)/ΔM, the coefficients are the cubic Lagrange interpolation of
-//! the four stations i − 1 … i + 2 (the four stations i … i + 3 next to the lowest
-//! valid station, [`LOWEST_STATION_MACH`]):
+//! coefficient matrices A₀, A₁, A₂, A_{2+l} can be blended. Between stations s_i and
+//! s_{i+1}, at t = (s − s_i)/Δs, the coefficients are the cubic Hermite interpolation with
+//! the central-difference slopes of the stations (Catmull–Rom; the four stations
+//! i − 1 … i + 2, moved up next to the lowest valid station, [`LOWEST_STATION_MACH`]):
 //!
-//! A(M) = Σ_j ℓ_j(t) A^(j), ℓ_j the Lagrange basis on the nodes −1, 0, 1, 2,
+//! A(s) = ½ [2A_i + (A_{i+1} − A_{i−1}) t + (2A_{i−1} − 5A_i + 4A_{i+1} − A_{i+2}) t²
+//!        + (−A_{i−1} + 3A_i − 3A_{i+1} + A_{i+2}) t³],
 //!
-//! continuous in M with an error O(Δs⁴ ∂⁴A/∂s⁴) (measured against fresh builds in the
-//! module's tests and `tests/flight.rs`). At a station itself the station's own correction
+//! continuous in M with a continuous slope (so the loads' derivative in Mach,
+//! [`MachStations::slope_at`], is defined at the stations too), with an error O(Δs³)
+//! (measured against fresh builds in the module's tests). At a station itself the station's own correction
 //! is returned (bit for bit the correction of [`ModalCorrection::for_model`] at M₀), and
 //! only that station is built. Stations are built when the flight first needs them and
 //! kept; the interpolated correction at a Mach number is a function of M alone (not of the
@@ -126,18 +128,55 @@ impl MachStations {
         Ok(c)
     }
 
-    /// The stations (first index) and the position t of `mach` in the stencil's second
-    /// interval, or the station itself when `mach` is one.
+    /// The stencil's first station i − 1 and the position t = (s − s_i)/Δs of `mach` in
+    /// its middle interval (module docs).
     fn stencil(&self, mach: f64) -> (i64, f64) {
         let s = self.position(mach);
-        let i = s.floor() as i64;
         let lowest = self.position(LOWEST_STATION_MACH).ceil() as i64;
-        let first = (i - 1).max(lowest);
-        (first, s - first as f64)
+        let first = (s.floor() as i64 - 1).max(lowest);
+        (first, s - (first + 1) as f64)
     }
 
-    /// The correction at Mach `mach` (module docs): a station's own, or the cubic
-    /// interpolation of four; builds the stations it needs.
+    /// The four stations of the stencil at `mach` and t (module docs).
+    fn stencil_stations(
+        &mut self,
+        model: &AeroelasticModel,
+        mach: f64,
+    ) -> Result<(Vec<Arc<ModalCorrection>>, f64), CorrectionError> {
+        let (first, t) = self.stencil(mach);
+        let stations = (0..4)
+            .map(|j| self.station(model, first + j))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((stations, t))
+    }
+
+    /// The derivative of the interpolated correction's coefficients with respect to the
+    /// Mach number at `mach`, dA/dM = (dt/dM) Σ_j w_j'(t) A^(j), dt/dM = M/((M² − 1) Δs), as
+    /// a correction of the same shape (its coefficients are the derivatives). Builds the
+    /// stations it needs.
+    pub fn slope_at(
+        &mut self,
+        model: &AeroelasticModel,
+        mach: f64,
+    ) -> Result<Arc<ModalCorrection>, CorrectionError> {
+        let (stations, t) = self.stencil_stations(model, mach)?;
+        let dt_dm = mach / ((mach * mach - 1.0) * STATION_SPACING);
+        let w = [
+            0.5 * (-1.0 + 4.0 * t - 3.0 * t * t),
+            0.5 * (-10.0 * t + 9.0 * t * t),
+            0.5 * (1.0 + 8.0 * t - 9.0 * t * t),
+            0.5 * (-2.0 * t + 3.0 * t * t),
+        ];
+        let refs: Vec<(&ModalCorrection, f64)> = stations
+            .iter()
+            .map(|s| &**s)
+            .zip(w.map(|w| w * dt_dm))
+            .collect();
+        Ok(Arc::new(ModalCorrection::blend(mach, &refs)))
+    }
+
+    /// The correction at Mach `mach` (module docs): a station's own, or the interpolation
+    /// of four; builds the stations it needs.
     pub fn at(
         &mut self,
         model: &AeroelasticModel,
@@ -146,22 +185,15 @@ impl MachStations {
         if mach == self.origin {
             return self.station(model, 0);
         }
-        let (first, t) = self.stencil(mach);
-        let stations = (0..4)
-            .map(|j| self.station(model, first + j))
-            .collect::<Result<Vec<_>, _>>()?;
-        // Lagrange basis on the nodes 0, 1, 2, 3 at t
-        let nodes = [0.0, 1.0, 2.0, 3.0];
-        let weights: Vec<f64> = (0..4)
-            .map(|j| {
-                (0..4)
-                    .filter(|&m| m != j)
-                    .map(|m| (t - nodes[m]) / (nodes[j] - nodes[m]))
-                    .product()
-            })
-            .collect();
-        let refs: Vec<(&ModalCorrection, f64)> =
-            stations.iter().map(|s| &**s).zip(weights).collect();
+        let (stations, t) = self.stencil_stations(model, mach)?;
+        let (t2, t3) = (t * t, t * t * t);
+        let w = [
+            0.5 * (-t + 2.0 * t2 - t3),
+            0.5 * (2.0 - 5.0 * t2 + 3.0 * t3),
+            0.5 * (t + 4.0 * t2 - 3.0 * t3),
+            0.5 * (-t2 + t3),
+        ];
+        let refs: Vec<(&ModalCorrection, f64)> = stations.iter().map(|s| &**s).zip(w).collect();
         Ok(Arc::new(ModalCorrection::blend(mach, &refs)))
     }
 }
@@ -211,6 +243,34 @@ mod tests {
         let at = table.at(&model, 2.51).unwrap();
         assert_eq!(at.fit, plain.fit);
         assert_eq!(table.built(), 1);
+    }
+
+    /// The slope of the interpolation against a central difference of it (at a station, between
+    /// stations, and near the next one).
+    #[test]
+    fn slope_is_the_derivative_of_the_interpolation() {
+        let model = atm();
+        let mut table = MachStations::new(&model, 2.51, None).unwrap().unwrap();
+        for mach in [2.51, 2.5731, 2.6] {
+            let slope = table.slope_at(&model, mach).unwrap();
+            // (a station's two sides are different cubics with the same slope: the central
+            // difference's error there is h times the jump of the second derivative)
+            let h = 1e-7;
+            let (a, b) = (
+                table.at(&model, mach + h).unwrap(),
+                table.at(&model, mach - h).unwrap(),
+            );
+            for (k, s) in slope.fit.coefficients.iter().enumerate() {
+                let fd = (&a.fit.coefficients[k] - &b.fit.coefficients[k]) / (2.0 * h);
+                let scale = s.amax().max(1e-300);
+                assert!(
+                    (s - &fd).amax() <= 1e-6 * scale,
+                    "M {mach}, A{k}: {} vs {}",
+                    s.amax(),
+                    fd.amax()
+                );
+            }
+        }
     }
 
     /// Interpolation against fresh builds with the same lag roots at 21 Mach numbers

@@ -18,8 +18,8 @@
 //!   given static temperature); U∞ = M∞ a∞;
 //! * the lifting-surface correction's force rows F_z, M_y,
 //!   q∞ [A₀ x + (b/U) A₁ ẋ + (b/U)² A₂ ẍ + Σ A_{2+l} x_l + A₀,α α] (lifting-surface.md), its
-//!   coefficients A held (the correction is rebuilt only when Mach moves beyond
-//!   [`super::simulation::FLUTTER_MACH_TOLERANCE`], so within it they do not depend on M∞);
+//!   coefficients A(M∞) interpolated between Mach stations ([`super::mach_stations`]) with
+//!   the exact slope dA/dM of the interpolation ([`Simulation::correction_slope`]);
 //! * the coefficients C = F/(q∞ S) (C_L, C_D through cos α, sin α);
 //! * the actuator moment −k_θ D(θ − δ) − c_θ θ̇ (δ only).
 //!
@@ -29,6 +29,7 @@
 //! linearised one its equilibrium, whose derivatives are not formed here.
 
 use super::aeroelastic::D8;
+use super::correction::ModalCorrection;
 use super::simulation::{Formulation, Simulation};
 use crate::aerodynamics::dual::Scalar;
 use crate::aerodynamics::gas::atmosphere::{log_temperature_slope_at_pressure, AtmosphereError};
@@ -66,6 +67,8 @@ pub enum DerivativeError {
     Atmosphere(AtmosphereError),
     /// The SE/LPT loads are outside their envelope at the state.
     Aerodynamics(OutOfEnvelope),
+    /// The lifting-surface correction's Mach stations could not be built.
+    Correction(String),
 }
 
 impl fmt::Display for DerivativeError {
@@ -82,6 +85,7 @@ impl fmt::Display for DerivativeError {
             ),
             DerivativeError::Atmosphere(e) => write!(f, "directional derivatives: {e}"),
             DerivativeError::Aerodynamics(e) => write!(f, "directional derivatives: {e}"),
+            DerivativeError::Correction(e) => write!(f, "directional derivatives: {e}"),
         }
     }
 }
@@ -100,7 +104,8 @@ fn row(d: D8) -> [f64; 4] {
 
 /// The outputs at the held state as dual numbers in (Mach, q, α, δ) (module docs), and
 /// their values: (hinge moment, C_N, C_A, C_M, C_L, C_D, C_H, actuator moment).
-fn outputs(sim: &Simulation) -> Result<[D8; 8], DerivativeError> {
+/// `slope`: dA/dM of the correction's coefficients (None: held, for the values alone).
+fn outputs(sim: &Simulation, slope: Option<&ModalCorrection>) -> Result<[D8; 8], DerivativeError> {
     if sim.settings().formulation != Formulation::Modal {
         return Err(DerivativeError::Formulation);
     }
@@ -154,16 +159,22 @@ fn outputs(sim: &Simulation) -> Result<[D8; 8], DerivativeError> {
         let lag = sim.lag_states();
         let tau = D8::constant(c.reference_length / fs.velocity) / velocity_ratio;
         let coef = &c.fit.coefficients;
+        // a coefficient row · s as a dual in Mach: A(M) s + (dA/dM s) dM
+        let unit_mach = seeded(0.0, 0);
         for (row, sum) in [(n, &mut fz), (n + 1, &mut my)] {
-            let dot = |m: &nalgebra::DMatrix<f64>, s: &[f64]| -> f64 {
-                (0..n).map(|k| m[(row, k)] * s[k]).sum()
+            let dot = |k: usize, s: &[f64]| -> D8 {
+                let value: f64 = (0..n).map(|j| coef[k][(row, j)] * s[j]).sum();
+                let rate: f64 = slope.map_or(0.0, |d| {
+                    (0..n).map(|j| d.fit.coefficients[k][(row, j)] * s[j]).sum()
+                });
+                D8::constant(value) + unit_mach * rate
             };
-            let mut bracket = D8::constant(dot(&coef[0], &x))
-                + tau * dot(&coef[1], &v)
-                + tau * tau * dot(&coef[2], a)
-                + alpha * coef[0][(row, c.modes)];
-            for (l, m) in coef[3..].iter().enumerate() {
-                bracket = bracket + dot(m, &lag[l * n..(l + 1) * n]);
+            let incidence = D8::constant(coef[0][(row, c.modes)])
+                + unit_mach * slope.map_or(0.0, |d| d.fit.coefficients[0][(row, c.modes)]);
+            let mut bracket =
+                dot(0, &x) + tau * dot(1, &v) + tau * tau * dot(2, a) + alpha * incidence;
+            for l in 0..coef.len() - 3 {
+                bracket = bracket + dot(3 + l, &lag[l * n..(l + 1) * n]);
             }
             *sum = *sum + q * bracket;
         }
@@ -199,8 +210,11 @@ fn outputs(sim: &Simulation) -> Result<[D8; 8], DerivativeError> {
 
 /// The derivatives of the outputs with respect to (Mach, q, α, δ) at the simulation's
 /// current state (module docs).
-pub fn output_jacobian(sim: &Simulation) -> Result<OutputJacobian, DerivativeError> {
-    let [hinge, cn, ca, cm, cl, cd, ch, actuator] = outputs(sim)?;
+pub fn output_jacobian(sim: &mut Simulation) -> Result<OutputJacobian, DerivativeError> {
+    let slope = sim
+        .correction_slope()
+        .map_err(|e| DerivativeError::Correction(e.to_string()))?;
+    let [hinge, cn, ca, cm, cl, cd, ch, actuator] = outputs(sim, slope.as_deref())?;
     Ok(OutputJacobian {
         hinge_moment: row(hinge),
         cn: row(cn),
@@ -217,7 +231,7 @@ pub fn output_jacobian(sim: &Simulation) -> Result<OutputJacobian, DerivativeErr
 /// actuator moment): equal to the simulation's outputs (a check of the derivatives'
 /// model against the one the FMU evaluates).
 pub fn output_values(sim: &Simulation) -> Result<[f64; 8], DerivativeError> {
-    Ok(outputs(sim)?.map(|d| d.re))
+    Ok(outputs(sim, None)?.map(|d| d.re))
 }
 
 #[cfg(test)]
@@ -264,7 +278,7 @@ mod tests {
         for (a, b) in got.iter().zip(&want) {
             assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-12), "{a} vs {b}");
         }
-        let j = output_jacobian(&sim).unwrap();
+        let j = output_jacobian(&mut sim).unwrap();
         let h = 1e-7;
         let at = |da: f64| {
             let mut s = sim.clone();

@@ -1004,11 +1004,14 @@ impl Simulation {
         }
     }
 
-    /// The flutter point at the current Mach number and incidence: a full search, or the
-    /// last one's point tracked to here ([`super::flutter_tracking`]).
-    fn flutter_point(&mut self) -> Result<FlutterEstimate, SimulationError> {
-        let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
-        let params = self.flutter_params(mach);
+    /// Runs `f` on the flutter tracker with its context at the current Mach number: the
+    /// model, the search's settings and the correction at any Mach number (the current
+    /// one, or interpolated from the stations).
+    fn with_tracker<R>(
+        &mut self,
+        f: impl FnOnce(&mut FlutterTracker, &mut TrackingContext<'_>) -> R,
+    ) -> R {
+        let params = self.flutter_params(self.inputs.mach);
         let mut tracker = std::mem::take(&mut self.flutter);
         let model = self.model.clone();
         let current = self.correction.clone();
@@ -1028,14 +1031,24 @@ impl Simulation {
             params,
             correction: &mut correction,
         };
-        let result = tracker.outputs(&mut ctx, mach, alpha, |ctx| {
-            let c = (ctx.correction)(mach)?;
-            FlutterAnalysis::new(ctx.model, mach, alpha, ctx.params)
-                .with_correction(c.as_deref())
-                .run()
-        });
+        let r = f(&mut tracker, &mut ctx);
         self.flutter = tracker;
-        result.map_err(SimulationError::Stability)
+        r
+    }
+
+    /// The flutter point at the current Mach number and incidence: a full search, or the
+    /// last one's point tracked to here ([`super::flutter_tracking`]).
+    fn flutter_point(&mut self) -> Result<FlutterEstimate, SimulationError> {
+        let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
+        self.with_tracker(|tracker, ctx| {
+            tracker.outputs(ctx, mach, alpha, |ctx| {
+                let c = (ctx.correction)(mach)?;
+                FlutterAnalysis::new(ctx.model, mach, alpha, ctx.params)
+                    .with_correction(c.as_deref())
+                    .run()
+            })
+        })
+        .map_err(SimulationError::Stability)
     }
 
     /// The full flutter search at the current Mach number and incidence (with the
@@ -1046,6 +1059,40 @@ impl Simulation {
             .with_correction(self.correction.as_deref())
             .run()
             .map_err(SimulationError::Stability)
+    }
+
+    /// ∂A/∂M of the lifting-surface correction's coefficients at the current Mach number
+    /// ([`MachStations::slope_at`]; None with strip theory): the correction is interpolated
+    /// in Mach, so the loads depend on Mach through it too.
+    pub fn correction_slope(&mut self) -> Result<Option<Arc<ModalCorrection>>, SimulationError> {
+        let mach = self.inputs.mach;
+        let model = self.model.clone();
+        self.stations
+            .as_mut()
+            .map(|t| t.slope_at(&model, mach))
+            .transpose()
+            .map_err(SimulationError::Correction)
+    }
+
+    /// The sensitivities of the flutter outputs at the current inputs,
+    /// [∂q_F/∂M, ∂q_F/∂α, ∂f_F/∂M, ∂f_F/∂α] \[Pa, Pa/rad, Hz, Hz/rad\]: those of the
+    /// first-order expansion the tracker gives near its last point
+    /// ([`super::flutter_tracking`]); zero where its output is held (no crossing, or a full
+    /// search's at-or-below result).
+    pub fn flutter_sensitivities(&mut self) -> Result<[f64; 4], SimulationError> {
+        self.flutter_point()?;
+        let Some(p) = self.flutter.point else {
+            return Ok([0.0; 4]);
+        };
+        if p.mach_known {
+            return Ok(p.gradient);
+        }
+        // the expansion's Mach part, as a read at another Mach number forms it
+        let full = self
+            .with_tracker(|_, ctx| ctx.with_mach_gradient(&p))
+            .map_err(SimulationError::Stability)?;
+        self.flutter.point = Some(full);
+        Ok(full.gradient)
     }
 
     /// Full flutter searches and trackings made so far.

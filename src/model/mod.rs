@@ -701,10 +701,11 @@ impl CoSimModel for FinModel {
     /// The exact derivatives of the outputs with respect to the inputs at the current state
     /// ([`crate::coupling::output_derivatives`]): the loads' outputs in Mach, q, alpha (dual
     /// numbers), the actuator moment in delta; the state's outputs (tip deflections and
-    /// twist, x[k], fin rotation) have none. The flutter outputs are the flutter analysis
-    /// held within its recompute tolerances (Mach 0.01, alpha 0.5 deg, q 1 %): their
-    /// derivatives are those of the held values, flutter_margin = 1 - q/q_flutter giving
-    /// -1/q_flutter in q and every other one 0 (not the sensitivity of the flutter point).
+    /// twist, x[k], fin rotation) have none. q_flutter and flutter_frequency are the flutter
+    /// tracker's first-order expansion in Mach and alpha ([`crate::coupling::flutter_tracking`]):
+    /// their derivatives are its sensitivities, and flutter_margin = 1 - q/q_flutter's follow;
+    /// the ZW margin, the smallest damping ratio and the limit cycle are held within their
+    /// recompute tolerances (Mach 0.01, alpha 0.5 deg, q 1 %): zero.
     fn directional_derivative(
         &mut self,
         unknowns: &[ValueReference],
@@ -716,19 +717,32 @@ impl CoSimModel for FinModel {
         if self.sim.is_none() {
             self.build()?;
         }
-        let margin_q = if unknowns.contains(&vr::FLUTTER_MARGIN) {
+        let flutter = [vr::FLUTTER_MARGIN, vr::Q_FLUTTER, vr::FLUTTER_FREQUENCY];
+        // q_F and f_F follow the tracker's first-order expansion in (Mach, alpha); the
+        // margin 1 - q/q_F: -1/q_F in q, q/q_F^2 times q_F's sensitivity in Mach and alpha
+        let (q_f, g) = if unknowns.iter().any(|u| flutter.contains(u)) {
             let f = self.flutter_outputs()?;
-            if f.q_flutter > 0.0 {
-                -1.0 / f.q_flutter
-            } else {
-                0.0
-            }
+            let sim = self
+                .sim
+                .as_mut()
+                .ok_or_else(|| ModelError::error("the model is not initialised"))?;
+            let g = sim
+                .flutter_sensitivities()
+                .map_err(|e| ModelError::discard(e.to_string()))?;
+            (f.q_flutter, g)
         } else {
-            0.0
+            (0.0, [0.0; 4])
+        };
+        let q = self.inputs().q;
+        let margin = if q_f > 0.0 {
+            let k = q / (q_f * q_f);
+            [k * g[0], -1.0 / q_f, k * g[1], 0.0]
+        } else {
+            [0.0; 4]
         };
         let sim = self
             .sim
-            .as_ref()
+            .as_mut()
             .ok_or_else(|| ModelError::error("the model is not initialised"))?;
         let j = output_jacobian(sim).map_err(|e| match e {
             DerivativeError::Formulation => ModelError::error(e.to_string()),
@@ -751,7 +765,9 @@ impl CoSimModel for FinModel {
                 vr::CD => j.cd,
                 vr::CH => j.ch,
                 vr::ACTUATOR_MOMENT => j.actuator_moment,
-                vr::FLUTTER_MARGIN => [0.0, margin_q, 0.0, 0.0],
+                vr::FLUTTER_MARGIN => margin,
+                vr::Q_FLUTTER => [g[0], 0.0, g[1], 0.0],
+                vr::FLUTTER_FREQUENCY => [g[2], 0.0, g[3], 0.0],
                 _ => [0.0; 4],
             };
             let mut sum = 0.0;
