@@ -80,18 +80,31 @@ pub struct NewmarkParams {
     pub structural_damping: f64,
 }
 
-/// The default Δt = T_min/π², T_min the shortest period of the retained modes of the fin
-/// (physics.md §5). On a spindle the highest vector of the basis carries the rigid pitch
-/// (`docs/mount.md`): its own frequency is not a mode of the fin (1675 Hz against the
-/// clamped 3 mm ATM fin's highest retained 1154 Hz) and is left out, as the correction's
-/// frequency range leaves it out ([`super::correction`]).
+/// The default Δt = T_min/π², T_min the shortest retained period (physics.md §5).
 pub fn default_time_step(model: &AeroelasticModel) -> f64 {
+    let w_max = model.omega().iter().copied().fold(0.0, f64::max);
+    2.0 * std::f64::consts::PI / w_max / (std::f64::consts::PI * std::f64::consts::PI)
+}
+
+/// The default Δt of the modal formulation: T_min/π² over the modes of the fin. On a
+/// spindle with a linear actuator spring the highest vector of the basis carries the rigid
+/// pitch (`docs/mount.md`): its own frequency is not a mode of the fin (1675 Hz against the
+/// clamped 3 mm ATM fin's highest retained 1154 Hz; the correction's frequency range leaves
+/// it out too, [`super::correction`]), and it is left out, which takes 2.3× fewer steps on
+/// that fin (its command response is then resolved less: docs/validation.md). With
+/// free-play its contact transitions excite that vector, and it is kept
+/// ([`default_time_step`]), as in the full-order formulation.
+pub fn modal_time_step(model: &AeroelasticModel) -> f64 {
+    let linear_spindle = model
+        .mount
+        .as_ref()
+        .is_some_and(|m| !m.actuator.has_freeplay());
     let mut omega = model.omega().to_vec();
-    omega.sort_by(f64::total_cmp);
-    if model.mount.is_some() && omega.len() > 1 {
-        omega.pop();
+    if !linear_spindle || omega.len() < 2 {
+        return default_time_step(model);
     }
-    let w_max = omega.last().copied().unwrap_or(0.0);
+    omega.sort_by(f64::total_cmp);
+    let w_max = omega[omega.len() - 2];
     2.0 * std::f64::consts::PI / w_max / (std::f64::consts::PI * std::f64::consts::PI)
 }
 

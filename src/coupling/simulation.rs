@@ -21,7 +21,8 @@ use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
 use super::lti::LtiStepper;
 use super::mach_stations::MachStations;
 use super::newmark::{
-    default_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams, State, StepError,
+    default_time_step, modal_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams,
+    State, StepError,
 };
 use super::stability::{
     linearise, FlutterAnalysis, FlutterLocation, FlutterParams, StabilityError,
@@ -473,8 +474,10 @@ impl Simulation {
         let fs = free_stream(&settings, inputs)?;
         let dt = if settings.dt > 0.0 {
             settings.dt
-        } else {
+        } else if settings.formulation == Formulation::FullOrder {
             default_time_step(&model)
+        } else {
+            modal_time_step(&model)
         };
         let params = NewmarkParams {
             dt,
