@@ -250,8 +250,9 @@ fn simulated_outputs(sim: &Simulation) -> Vec<f64> {
 /// The response over `duration` to a step `du` of the inputs at t = 0: the nonlinear
 /// simulation (the FMU's modal Newmark scheme, one internal step per communication step)
 /// and the linear model, by the trapezoidal rule at the same Δt (the scheme average
-/// acceleration Newmark is for a linear system, with the input of the step's start the
-/// one before the step: Newmark's a_n is the old equilibrium's) and by the exact
+/// acceleration Newmark is for a linear system; the input is held over every step, also
+/// at its start: after an input change the step starts from the acceleration consistent
+/// with the new input, `Simulation::set_inputs`) and by the exact
 /// zero-order-hold discretisation. Returns, per output, (peak |y − y_e|, max |trapezoidal
 /// − nonlinear|, max |exact − nonlinear|).
 fn step_response(fin: &Fin, trim: Trim, du: [f64; 2], duration: f64) -> Vec<(f64, f64, f64)> {
@@ -304,10 +305,8 @@ fn step_response(fin: &Fin, trim: Trim, du: [f64; 2], duration: f64) -> Vec<(f64
     let outputs = ss.outputs.len();
     let mut stats = vec![(0.0f64, 0.0f64, 0.0f64); outputs];
     let steps = (duration / dt).round() as usize;
-    for k in 0..steps {
-        // the input of the step's start: none at k = 0 (see the docs)
-        let start = if k == 0 { 0.5 } else { 1.0 };
-        z_trap = lhs.solve(&(&rhs * &z_trap + &bu * (start * dt))).unwrap();
+    for _ in 0..steps {
+        z_trap = lhs.solve(&(&rhs * &z_trap + &bu * dt)).unwrap();
         z_exact = &transition * &z_exact + &gamma;
         sim.advance(dt).unwrap();
         let y = simulated_outputs(&sim);
