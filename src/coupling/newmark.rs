@@ -794,7 +794,11 @@ impl ModalNewmark {
                 };
                 let a = self.next.a[i];
                 self.residual[i] = a + s - q;
-                scale += a * a + s * s + q * q;
+                // the elastic force Ω² u too: on a spindle at rest in still air the
+                // structural force is the difference of Ω² u and the actuator's k_θ p δ,
+                // which cancel, and the residual's round-off is that of the terms
+                let elastic = self.k[i] * self.next.u[i];
+                scale += a * a + s * s + q * q + elastic * elastic;
             }
             self.start_force = structural;
             if !self.solve(contact, split) {
