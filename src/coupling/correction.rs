@@ -79,6 +79,25 @@ fn highest_reduced_frequency(model: &AeroelasticModel, mach: f64, t_min: Option<
     1.5 * w_max * reference_semichord(model) / u_min
 }
 
+/// The lifting surface of `model`'s planform at Mach `mach` with its box count, and the lag
+/// count, if its aerodynamics is [`Aerodynamics::LiftingSurface`] (None for strip theory).
+fn lifting_surface(
+    model: &AeroelasticModel,
+    mach: f64,
+) -> Result<Option<(LiftingSurface, usize)>, CorrectionError> {
+    let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
+        return Ok(None);
+    };
+    let params = LiftingSurfaceParams {
+        chordwise_boxes: boxes,
+        ..LiftingSurfaceParams::default()
+    };
+    let planform = Planform::from_fin(&model.fin.definition().planform);
+    let surface =
+        LiftingSurface::new(planform, mach, &params).map_err(CorrectionError::LiftingSurface)?;
+    Ok(Some((surface, lags)))
+}
+
 /// The exact (not fitted) correction at any reduced frequency, for the p-k method: a
 /// lifting-surface solver with the model's shapes sampled.
 #[derive(Clone, Debug)]
@@ -167,16 +186,9 @@ impl ModalCorrection {
         mach: f64,
         static_temperature: Option<f64>,
     ) -> Result<Option<Vec<f64>>, CorrectionError> {
-        let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
+        let Some((surface, lags)) = lifting_surface(model, mach)? else {
             return Ok(None);
         };
-        let params = LiftingSurfaceParams {
-            chordwise_boxes: boxes,
-            ..LiftingSurfaceParams::default()
-        };
-        let planform = Planform::from_fin(&model.fin.definition().planform);
-        let surface = LiftingSurface::new(planform, mach, &params)
-            .map_err(CorrectionError::LiftingSurface)?;
         let k_max = highest_reduced_frequency(model, mach, static_temperature)
             .min(surface.max_omega_over_u() * reference_semichord(model));
         Ok(Some(lag_roots(lags, k_max)))
@@ -191,16 +203,9 @@ impl ModalCorrection {
         static_temperature: Option<f64>,
         roots: Option<&[f64]>,
     ) -> Result<Option<Self>, CorrectionError> {
-        let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
+        let Some((surface, lags)) = lifting_surface(model, mach)? else {
             return Ok(None);
         };
-        let params = LiftingSurfaceParams {
-            chordwise_boxes: boxes,
-            ..LiftingSurfaceParams::default()
-        };
-        let planform = Planform::from_fin(&model.fin.definition().planform);
-        let surface = LiftingSurface::new(planform, mach, &params)
-            .map_err(CorrectionError::LiftingSurface)?;
         let n = model.mode_count();
         let mesh = &model.structure.mesh;
         // shapes: the modes (their w interpolated on the grid), the plunge weight Φ = 1
