@@ -6,7 +6,9 @@
 //! of four (k = 0…3) sees, at time t \[s\],
 //!
 //! * α = 1° + 1° sin(2π·3 t + k), δ = 1° sin(2π·5 t + k/2) (the airframe and the autopilot);
-//! * Mach 2.2 + 0.3 t and q = 50 kPa + 10 kPa/s · t (boost), or both held (`held`).
+//! * Mach 2.2 + 0.3 t and q = 50 kPa + 10 kPa/s · t (boost), or both held (`held`);
+//!
+//! at the default internal Δt, and once with `solver.dt` = 0.25 ms (4 sub-steps per step).
 //!
 //! The four instances run on two threads of two fins each (a missile's four fins on the
 //! two cores of this machine); each timed iteration is 1 s of simulated time on all four
@@ -63,7 +65,7 @@ struct Fin {
 unsafe impl Send for Fin {}
 
 impl Fin {
-    fn new(k: usize, spindle: bool, trajectory: Trajectory) -> Self {
+    fn new(k: usize, spindle: bool, trajectory: Trajectory, dt: f64) -> Self {
         let name = CString::new(format!("fin{k}")).unwrap();
         let guid = CString::new(guid(&aerofin::model::INFO)).unwrap();
         let callbacks = fmi2CallbackFunctions {
@@ -90,6 +92,7 @@ impl Fin {
         // SAFETY: `comp` is a live instance; the pointers outlive each call.
         unsafe {
             assert_eq!(fmi2SetReal(comp, &vr::THICKNESS, 1, &0.003) as i32, 0);
+            assert_eq!(fmi2SetReal(comp, &vr::DT, 1, &dt) as i32, 0);
             if spindle {
                 assert_eq!(fmi2SetInteger(comp, &vr::MOUNT_KIND, 1, &2) as i32, 0);
             }
@@ -181,10 +184,16 @@ fn flight(c: &mut Criterion) {
     let mut group = c.benchmark_group("flight");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(30));
-    for (label, spindle, trajectory) in [
-        ("spindle, boost", true, Trajectory::Boost),
-        ("spindle, held Mach and q", true, Trajectory::Held),
-        ("clamped, boost", false, Trajectory::Boost),
+    for (label, spindle, trajectory, dt) in [
+        ("spindle, boost", true, Trajectory::Boost, 0.0),
+        ("spindle, held Mach and q", true, Trajectory::Held, 0.0),
+        ("clamped, boost", false, Trajectory::Boost, 0.0),
+        (
+            "spindle, boost, solver.dt 0.25 ms",
+            true,
+            Trajectory::Boost,
+            2.5e-4,
+        ),
     ] {
         let mut fins: Option<Vec<Fin>> = None;
         group.bench_function(
@@ -194,8 +203,9 @@ fn flight(c: &mut Criterion) {
             |b| {
                 // (built at the first call, so that only the cases a filter selects are set up)
                 let fins = fins.get_or_insert_with(|| {
-                    let mut fins: Vec<Fin> =
-                        (0..4).map(|k| Fin::new(k, spindle, trajectory)).collect();
+                    let mut fins: Vec<Fin> = (0..4)
+                        .map(|k| Fin::new(k, spindle, trajectory, dt))
+                        .collect();
                     if std::env::var_os("AEROFIN_FLIGHT_SUMMARY").is_some() {
                         summary(label, &mut fins[0], trajectory);
                     }
