@@ -79,25 +79,6 @@ fn highest_reduced_frequency(model: &AeroelasticModel, mach: f64, t_min: Option<
     1.5 * w_max * reference_semichord(model) / u_min
 }
 
-/// The lifting surface of `model`'s planform at Mach `mach` with its box count, and the lag
-/// count, if its aerodynamics is [`Aerodynamics::LiftingSurface`] (None for strip theory).
-fn lifting_surface(
-    model: &AeroelasticModel,
-    mach: f64,
-) -> Result<Option<(LiftingSurface, usize)>, CorrectionError> {
-    let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
-        return Ok(None);
-    };
-    let params = LiftingSurfaceParams {
-        chordwise_boxes: boxes,
-        ..LiftingSurfaceParams::default()
-    };
-    let planform = Planform::from_fin(&model.fin.definition().planform);
-    let surface =
-        LiftingSurface::new(planform, mach, &params).map_err(CorrectionError::LiftingSurface)?;
-    Ok(Some((surface, lags)))
-}
-
 /// The exact (not fitted) correction at any reduced frequency, for the p-k method: a
 /// lifting-surface solver with the model's shapes sampled.
 #[derive(Clone, Debug)]
@@ -178,23 +159,8 @@ impl ModalCorrection {
         Self::with_lag_roots(model, mach, static_temperature, None)
     }
 
-    /// The lag roots γ_l \[1\] (units of U/b) that [`Self::for_model`] fits with at Mach
-    /// `mach` (spread over the reduced frequencies the modes need there); None for strip
-    /// theory.
-    pub fn lag_roots_at(
-        model: &AeroelasticModel,
-        mach: f64,
-        static_temperature: Option<f64>,
-    ) -> Result<Option<Vec<f64>>, CorrectionError> {
-        let Some((surface, lags)) = lifting_surface(model, mach)? else {
-            return Ok(None);
-        };
-        let k_max = highest_reduced_frequency(model, mach, static_temperature)
-            .min(surface.max_omega_over_u() * reference_semichord(model));
-        Ok(Some(lag_roots(lags, k_max)))
-    }
-
-    /// [`Self::for_model`] with the lag roots `roots` (None: its own, [`Self::lag_roots_at`]):
+    /// [`Self::for_model`] with the lag roots `roots` (None: its own, spread over the reduced
+    /// frequencies the modes need at `mach`):
     /// corrections at several Mach numbers that share their lag roots share the meaning of
     /// their lag states, so that they can be interpolated ([`super::mach_stations`]).
     pub fn with_lag_roots(
@@ -203,9 +169,16 @@ impl ModalCorrection {
         static_temperature: Option<f64>,
         roots: Option<&[f64]>,
     ) -> Result<Option<Self>, CorrectionError> {
-        let Some((surface, lags)) = lifting_surface(model, mach)? else {
+        let Aerodynamics::LiftingSurface { boxes, lags } = model.aero.settings.aerodynamics else {
             return Ok(None);
         };
+        let params = LiftingSurfaceParams {
+            chordwise_boxes: boxes,
+            ..LiftingSurfaceParams::default()
+        };
+        let planform = Planform::from_fin(&model.fin.definition().planform);
+        let surface = LiftingSurface::new(planform, mach, &params)
+            .map_err(CorrectionError::LiftingSurface)?;
         let n = model.mode_count();
         let mesh = &model.structure.mesh;
         // shapes: the modes (their w interpolated on the grid), the plunge weight Φ = 1

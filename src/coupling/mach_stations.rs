@@ -64,17 +64,16 @@ impl MachStations {
         mach: f64,
         static_temperature: Option<f64>,
     ) -> Result<Option<Self>, CorrectionError> {
-        let Some(roots) = ModalCorrection::lag_roots_at(model, mach, static_temperature)? else {
+        // station 0 is the plain correction; its lag roots are the table's
+        let Some(origin) = ModalCorrection::for_model(model, mach, static_temperature)? else {
             return Ok(None);
         };
-        let mut table = Self {
+        Ok(Some(Self {
             origin: mach,
             static_temperature,
-            roots,
-            stations: BTreeMap::new(),
-        };
-        table.station(model, 0)?;
-        Ok(Some(table))
+            roots: origin.fit.lags.clone(),
+            stations: BTreeMap::from([(0, Arc::new(origin))]),
+        }))
     }
 
     /// The Mach number M₀ the stations are anchored at.

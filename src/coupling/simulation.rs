@@ -4,9 +4,11 @@
 //! A [`Simulation`] owns the (shared, immutable) aeroelastic model, the flight condition,
 //! the state of the chosen formulation and its stepper. [`Simulation::advance`] sub-steps
 //! the formulation at the internal Δt over a communication interval and is transactional:
-//! on error the simulation is exactly as before the call. The flutter outputs come from the
-//! linearised analysis at the current Mach number and incidence, recomputed only when
-//! those move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`].
+//! on error the simulation is exactly as before the call. The flutter point follows the
+//! flight ([`super::flutter_tracking`]); the ZW margin, the smallest damping ratio and the
+//! limit cycle come from a linearisation at the current inputs, recomputed only when those
+//! move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`] /
+//! [`STABILITY_Q_TOLERANCE`].
 
 use super::aeroelastic::{AeroelasticModel, ModalTerms};
 use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
@@ -36,9 +38,10 @@ use crate::structure::modes::ModesError;
 use std::fmt;
 use std::sync::Arc;
 
-/// Mach-number change that triggers a new flutter analysis.
+/// Mach-number change that triggers a new linearisation for the ZW margin, the damping
+/// and the limit cycle, and new Jacobians of the modal stepper's Newton matrix.
 pub const FLUTTER_MACH_TOLERANCE: f64 = 0.01;
-/// Incidence change that triggers a new flutter analysis \[rad\] (0.5°).
+/// The same for the incidence \[rad\] (0.5°).
 pub const FLUTTER_ALPHA_TOLERANCE_RAD: f64 = 8.726_646_259_971_648e-3;
 /// Dynamic-pressure range of the flutter search \[Pa\].
 pub const FLUTTER_Q_MAX: f64 = 500e3;
@@ -645,9 +648,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Re-forms the stepper's Jacobians (modal) or linearisation (LTI) at the current inputs,
-    /// the correction's operators (and the correction itself when Mach moved beyond
-    /// [`FLUTTER_MACH_TOLERANCE`]), and re-evaluates the loads.
+    /// Interpolates the correction at a new Mach number, re-forms the stepper's Jacobians
+    /// (modal, beyond the recompute tolerances) or linearisation (LTI) at the current inputs
+    /// and the correction's operators, and re-evaluates the loads.
     fn refresh_loads(&mut self) -> Result<(), SimulationError> {
         if let Some(table) = &mut self.stations {
             if self
