@@ -35,15 +35,17 @@
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
-use aerofin::coupling::correction::ModalCorrection;
 use aerofin::coupling::equilibrium::{full_equilibrium, EquilibriumParams};
-use aerofin::coupling::lti::LtiStepper;
-use aerofin::coupling::newmark::{
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::marching::lti::LtiStepper;
+use aerofin::coupling::marching::newmark::{
     default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State,
 };
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::model::modal_terms::ModalTerms;
 use aerofin::coupling::simulation::{Inputs, LoadModel, Simulation, SimulationSettings};
-use aerofin::coupling::stability::{linearise, FlutterAnalysis, FlutterParams};
+use aerofin::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
+use aerofin::coupling::stability::linearisation::linearise;
 use aerofin::geometry::fin::{Mount, MountKind};
 use aerofin::geometry::Fin;
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};

@@ -2,11 +2,12 @@
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
 use aerofin::coupling::equilibrium::{
     fixed_point_spectral_radius, full_equilibrium, modal_equilibrium, EquilibriumParams,
 };
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterParams};
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::model::modal_terms::ModalTerms;
+use aerofin::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
 use aerofin::geometry::Fin;
 
 fn atm() -> AeroelasticModel {
@@ -192,8 +193,10 @@ fn modal_and_full_order_time_histories_agree() {
 #[test]
 fn quasi_newton_coupling_matches_fixed_point() {
     use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
-    use aerofin::coupling::newmark::{default_time_step, ModalNewmark, NewmarkParams, State};
-    use aerofin::coupling::stability::linearise;
+    use aerofin::coupling::marching::newmark::{
+        default_time_step, ModalNewmark, NewmarkParams, State,
+    };
+    use aerofin::coupling::stability::linearisation::linearise;
     let model = atm();
     let f = fs(100e3, 0.5);
     let n = model.mode_count();

@@ -19,17 +19,17 @@ use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::strip::piston_theory::PistonDownwash;
 use aerofin::aerodynamics::Aerodynamics;
-use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms, D8};
 use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
+use aerofin::coupling::model::aeroelastic::{AeroelasticModel, D8};
+use aerofin::coupling::model::modal_terms::ModalTerms;
 use aerofin::coupling::simulation::{
     Inputs, LoadModel, Simulation, SimulationError, SimulationSettings,
 };
-use aerofin::coupling::stability::{
-    track, zimmerman_weissenburger, FlutterAnalysis, FlutterParams, FlutterResult,
-};
-use aerofin::coupling::time_history::{
+use aerofin::coupling::stability::flutter::{track, FlutterAnalysis, FlutterParams, FlutterResult};
+use aerofin::coupling::stability::time_history::{
     fmds, growth_rate, shape_parameter, EnvelopeMethod, GrowthRate,
 };
+use aerofin::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger;
 use aerofin::geometry::Fin;
 use std::sync::Arc;
 use std::time::Instant;
@@ -220,7 +220,7 @@ fn march_with(
         match sim.advance(dt) {
             Err(SimulationError::Step {
                 time,
-                error: aerofin::coupling::newmark::StepError::Aerodynamics(_),
+                error: aerofin::coupling::marching::newmark::StepError::Aerodynamics(_),
             }) => {
                 r.left_envelope = Some(time);
                 break;
@@ -429,7 +429,7 @@ fn flutter_boundary_against_incidence() {
         assert!(r.max_eigen_residual <= 30.0 * 12.0 * f64::EPSILON);
         assert_eq!(
             r.location,
-            Some(aerofin::coupling::stability::FlutterLocation::Crossing)
+            Some(aerofin::coupling::stability::flutter::FlutterLocation::Crossing)
         );
         // The mechanism is the same at every incidence: mode 2 goes unstable with mode 1,
         // and the ZW margin of that pair vanishes there (within 0.5 %, the test).

@@ -14,12 +14,15 @@ use aerofin::aerodynamics::lifting_surface::DEFAULT_BOXES;
 use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::strip::piston_theory::PistonDownwash;
 use aerofin::aerodynamics::Aerodynamics;
-use aerofin::coupling::aeroelastic::{AeroelasticModel, ModalTerms};
-use aerofin::coupling::correction::ModalCorrection;
 use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::model::modal_terms::ModalTerms;
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationError, SimulationSettings};
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterMethod, FlutterParams, FlutterResult};
-use aerofin::coupling::time_history::growth_rate;
+use aerofin::coupling::stability::flutter::{
+    FlutterAnalysis, FlutterMethod, FlutterParams, FlutterResult,
+};
+use aerofin::coupling::stability::time_history::growth_rate;
 use aerofin::geometry::Fin;
 use std::sync::Arc;
 

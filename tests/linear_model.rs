@@ -1,15 +1,17 @@
-//! The fin's linear state-space model ([`aerofin::coupling::state_space`]) against the
+//! The fin's linear state-space model ([`aerofin::coupling::simulation::state_space`]) against the
 //! flutter analysis (its eigenvalues), central differences (B, D) and the nonlinear
 //! simulation the FMU runs (step responses).
 
 use aerofin::aerodynamics::gas::free_stream::{FlowCondition, FreeStream};
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::correction::ModalCorrection;
-use aerofin::coupling::eigen::eigen;
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::simulation::state_space::{
+    state_space, Plant, StateSpace, StateSpaceParams, Trim,
+};
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterParams};
-use aerofin::coupling::state_space::{state_space, Plant, StateSpace, StateSpaceParams, Trim};
+use aerofin::coupling::stability::eigen::eigen;
+use aerofin::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
 use aerofin::geometry::Fin;
 use nalgebra::{Complex, DMatrix, DVector};
 

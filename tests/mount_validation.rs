@@ -6,7 +6,7 @@
 //! ```
 
 use aerofin::aerodynamics::loads::AeroSettings;
-use aerofin::coupling::aeroelastic::AeroelasticModel;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::simulation::{Formulation, Inputs, Simulation, SimulationSettings};
 use aerofin::geometry::fin::{Mount, MountKind};
 use aerofin::geometry::Fin;

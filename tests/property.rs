@@ -30,7 +30,7 @@ use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::aerodynamics::strip::piston_coefficients::CoefficientSet;
 use aerofin::aerodynamics::strip::piston_theory::{PistonDownwash, PistonOrder};
 use aerofin::aerodynamics::Aerodynamics;
-use aerofin::coupling::newmark::StepError;
+use aerofin::coupling::marching::newmark::StepError;
 use aerofin::coupling::simulation::{
     Formulation, Inputs, Outputs, Simulation, SimulationError, SimulationSettings,
 };

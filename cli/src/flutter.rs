@@ -4,9 +4,9 @@
 use crate::args::{check_mach, check_temperature, Common, ModelSettings, SweepRange};
 use crate::output::{number, print, print_json, progress, Csv};
 use crate::plot::{self, color, Cell, Field, Figure, Layer, Panel};
-use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::correction::ModalCorrection;
-use aerofin::coupling::stability::{
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::stability::flutter::{
     FlutterAnalysis, FlutterLocation, FlutterMethod, FlutterParams, FlutterResult,
 };
 use clap::Args;
@@ -254,15 +254,16 @@ fn plot_flutter(
     r: &FlutterResult,
 ) -> Result<(), String> {
     let n = r.sweep.first().map_or(0, |s| s.modes.len());
-    let per_mode = |f: &dyn Fn(usize, &aerofin::coupling::stability::SweepPoint) -> (f64, f64)| {
-        (0..n)
-            .map(|k| Layer::Line {
-                label: Some(format!("mode {}", k + 1)),
-                points: r.sweep.iter().map(|s| f(k, s)).collect(),
-                color: color(k),
-            })
-            .collect::<Vec<_>>()
-    };
+    let per_mode =
+        |f: &dyn Fn(usize, &aerofin::coupling::stability::flutter::SweepPoint) -> (f64, f64)| {
+            (0..n)
+                .map(|k| Layer::Line {
+                    label: Some(format!("mode {}", k + 1)),
+                    points: r.sweep.iter().map(|s| f(k, s)).collect(),
+                    color: color(k),
+                })
+                .collect::<Vec<_>>()
+        };
     let flutter_line = |layers: &mut Vec<Layer>| {
         if let Some(q) = r.q_flutter {
             layers.push(Layer::VLine {

@@ -3,10 +3,10 @@
 use crate::args::{check_mach, check_temperature, Common, ModelSettings, SweepRange};
 use crate::output::{print, print_json};
 use crate::plot::{self, color, Figure, Layer, Panel};
-use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::correction::ModalCorrection;
-use aerofin::coupling::lco::{lco_analysis, LcoParams, LcoSolver};
-use aerofin::coupling::stability::FlutterParams;
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::stability::flutter::FlutterParams;
+use aerofin::coupling::stability::lco::{lco_analysis, LcoParams, LcoSolver};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;

@@ -1,14 +1,16 @@
 //! `aerofin linearize`: the fin's continuous-time linear state-space model (A, B, C, D)
-//! about the static equilibrium ([`aerofin::coupling::state_space`]), as JSON on stdout
+//! about the static equilibrium ([`aerofin::coupling::simulation::state_space`]), as JSON on stdout
 //! and as a NumPy `.npz` archive (read by `numpy.load` and by MATLAB through
 //! `py.numpy.load`, or any zip + `.npy` reader; no project code needed).
 
 use crate::args::{Common, Condition, ModelSettings};
 use crate::output::{print, print_json};
-use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::correction::ModalCorrection;
-use aerofin::coupling::eigen::eigen;
-use aerofin::coupling::state_space::{state_space, Signal, StateSpace, StateSpaceParams, Trim};
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
+use aerofin::coupling::simulation::state_space::{
+    state_space, Signal, StateSpace, StateSpaceParams, Trim,
+};
+use aerofin::coupling::stability::eigen::eigen;
 use clap::Args;
 use nalgebra::DMatrix;
 use serde::Serialize;

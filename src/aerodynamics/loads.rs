@@ -74,7 +74,7 @@ pub struct AeroSettings {
     /// The steady downwash w0 of the piston expansion (default 0).
     pub piston_downwash: PistonDownwash,
     /// SE/LPT with the lifting-surface correction (default) or alone. The correction is
-    /// applied on the modal coordinates (`coupling::correction`); this model evaluates
+    /// applied on the modal coordinates (`coupling::loads::correction`); this model evaluates
     /// SE/LPT either way.
     pub aerodynamics: super::Aerodynamics,
 }
@@ -418,7 +418,7 @@ impl AeroModel {
     /// as well (`mach` = fs.mach for the value; dual numbers carry ∂/∂M∞ at fixed P∞, a∞:
     /// M∞ enters the loads only as the march's upstream state). The loads are P∞ times a
     /// function of (M∞, α, w, ẇ/a∞): the derivatives in P∞ and a∞ follow from that
-    /// (`coupling::output_derivatives`). Allocation-free.
+    /// (`coupling::simulation::output_derivatives`). Allocation-free.
     pub fn evaluate_at_flow<T: Scalar>(
         &self,
         fs: &FreeStream,

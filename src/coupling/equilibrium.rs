@@ -23,13 +23,14 @@
 //! without a solution, which is reported as [`EquilibriumError::Divergence`] (issue 11's
 //! campaign, seed 0x1100000000017f at 80.35 kPa, before its fixes).
 
-use super::actuator::DeadZone;
-use super::aeroelastic::{AeroelasticModel, ModalTerms, D8};
-use super::correction::CorrectionOperators;
-use super::eigen::{eigen, EigenError};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::loads::correction::CorrectionOperators;
+use crate::coupling::model::actuator::DeadZone;
+use crate::coupling::model::aeroelastic::{AeroelasticModel, D8};
+use crate::coupling::model::modal_terms::ModalTerms;
+use crate::coupling::stability::eigen::{eigen, EigenError};
 use crate::structure::lanczos::dot;
 use crate::structure::sparse::SpdFactor;
 use nalgebra::{DMatrix, DVector};
@@ -144,7 +145,7 @@ pub struct ModalEquilibrium {
 /// Modal static equilibrium by Newton's method from `x0`: Ω² x = Q(x) + ΔQ(x) + F_act(x),
 /// ΔQ the steady part of the lifting-surface correction (q∞ A₀ x + the incidence force)
 /// when `terms.correction` is given, F_act the spindle actuator's force beyond −Ω² x
-/// ([`ModalMount::add_force`](crate::coupling::aeroelastic::ModalMount::add_force); piecewise linear with free-play: Newton on the piece of the
+/// ([`ModalMount::add_force`](crate::coupling::model::aeroelastic::ModalMount::add_force); piecewise linear with free-play: Newton on the piece of the
 /// iterate, which converges in one step once the piece is right). The tangent's K_aero is
 /// that of the first iterate while the steps contract the residual by
 /// a factor of two, Newton's otherwise (simplified Newton); the result's `k_aero`
@@ -349,7 +350,9 @@ pub fn full_equilibrium(
     let s = &model.structure;
     let mesh = &s.mesh;
     // Newton subspace: the retained modes, up to one dual pass wide.
-    let n = model.mode_count().min(super::aeroelastic::DUAL_WIDTH);
+    let n = model
+        .mode_count()
+        .min(crate::coupling::model::aeroelastic::DUAL_WIDTH);
     let ndof = s.dof_count();
     let nc1 = mesh.n_c + 1;
     let omega2: Vec<f64> = model.omega()[..n].iter().map(|w| w * w).collect();

@@ -30,12 +30,11 @@
 //!   same instance at once, or a logger callback that re-enters it, get `fmi2Error` instead
 //!   of undefined behaviour or a deadlock. Different instances never share anything.
 
-use super::model_api::{
-    CoSimModel, Experiment, LogCategory, Logger, ModelError, Severity, ValueReference,
-};
+use super::model_api::{CoSimModel, Experiment, LogCategory, Logger, ModelError, Severity};
 use super::state::{self, Reader, StateFormatError, Writer};
 use super::types::{fmi2CallbackFunctions, fmi2FMUstate, fmi2Status, Fmi2StatusKind};
 use super::types3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, status3};
+use super::variables::ValueReference;
 use super::variables::{BaseType, Causality, Initial, Kind, ModelInfo, Variability, Variable};
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};

@@ -36,6 +36,6 @@ pub mod types3;
 pub mod variables;
 
 pub use model_api::{
-    CoSimModel, Experiment, LogCategory, Logger, ModelError, NullLogger, Severity, ValueReference,
+    CoSimModel, Experiment, LogCategory, Logger, ModelError, NullLogger, Severity,
 };
-pub use variables::{DefaultExperiment, ModelInfo};
+pub use variables::{DefaultExperiment, ModelInfo, ValueReference};

@@ -24,11 +24,8 @@
 //! parameters, envelope limits of the method) and reports a violation as a [`ModelError`]
 //! whose message names the variable and the limit.
 
-use super::variables::ModelInfo;
+use super::variables::{ModelInfo, ValueReference};
 use std::fmt;
-
-/// A value reference (FMI 2.0 section 2.2.7, attribute `valueReference`).
-pub type ValueReference = u32;
 
 /// How bad a [`ModelError`] is; decides the `fmi2Status` the glue returns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -15,7 +15,8 @@
 //! search, and a variable's index in `<ModelVariables>` (1-based, used by the model
 //! structure) is its position in the table plus one.
 
-use super::model_api::ValueReference;
+/// A value reference (FMI 2.0 section 2.2.7, attribute `valueReference`).
+pub type ValueReference = u32;
 
 /// `causality` (FMI 2.0 section 2.2.7). The values a Co-Simulation FMU of this crate uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -414,7 +414,7 @@ impl FinModel {
 /// valid state and is discarded.
 fn step_error(e: SimulationError) -> ModelError {
     use crate::aerodynamics::strip::shock_expansion::EnvelopeLimit;
-    use crate::coupling::newmark::StepError;
+    use crate::coupling::marching::newmark::StepError;
     let non_finite = match &e {
         SimulationError::Step { error, .. } => match error {
             StepError::NonFinite => true,
@@ -503,7 +503,7 @@ fn log_reduced_loads(sim: &Simulation, log: &mut dyn Logger) {
                 "t = {} s: no reduced-order load model at this flight condition (still air, no \
                  fit within solver.reduced_loads_tolerance, or more than {} modes): exact loads",
                 sim.time(),
-                crate::coupling::cubic_loads::MAX_MODES
+                crate::coupling::loads::cubic_loads::MAX_MODES
             ),
         );
     }
@@ -699,10 +699,10 @@ impl CoSimModel for FinModel {
     }
 
     /// The exact derivatives of the outputs with respect to the inputs at the current state
-    /// ([`crate::coupling::output_derivatives`]): the loads' outputs in Mach, q, alpha (dual
+    /// ([`crate::coupling::simulation::output_derivatives`]): the loads' outputs in Mach, q, alpha (dual
     /// numbers), the actuator moment in delta; the state's outputs (tip deflections and
     /// twist, x[k], fin rotation) have none. q_flutter and flutter_frequency are the flutter
-    /// tracker's first-order expansion in Mach and alpha ([`crate::coupling::flutter_tracking`]):
+    /// tracker's first-order expansion in Mach and alpha ([`crate::coupling::stability::flutter_tracking`]):
     /// their derivatives are its sensitivities, and flutter_margin = 1 - q/q_flutter's follow;
     /// the ZW margin, the smallest damping ratio and the limit cycle are held within their
     /// recompute tolerances (Mach 0.01, alpha 0.5 deg, q 1 %): zero.
@@ -713,7 +713,7 @@ impl CoSimModel for FinModel {
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<(), ModelError> {
-        use crate::coupling::output_derivatives::{output_jacobian, DerivativeError};
+        use crate::coupling::simulation::output_derivatives::{output_jacobian, DerivativeError};
         if self.sim.is_none() {
             self.build()?;
         }

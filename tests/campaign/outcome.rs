@@ -14,11 +14,12 @@
 use aerofin::aerodynamics::gas::free_stream::FlowError;
 use aerofin::aerodynamics::lifting_surface::LiftingSurfaceError;
 use aerofin::aerodynamics::strip::shock_expansion::{EnvelopeLimit, OutOfEnvelope};
-use aerofin::coupling::correction::CorrectionError;
 use aerofin::coupling::equilibrium::EquilibriumError;
-use aerofin::coupling::newmark::StepError;
+use aerofin::coupling::loads::correction::CorrectionError;
+use aerofin::coupling::marching::newmark::StepError;
 use aerofin::coupling::simulation::SimulationError;
-use aerofin::coupling::stability::{FlutterLocation, FlutterResult, StabilityError};
+use aerofin::coupling::stability::flutter::{FlutterLocation, FlutterResult};
+use aerofin::coupling::stability::linearisation::StabilityError;
 use aerofin::geometry::fin::FinError;
 use aerofin::structure::modes::ModesError;
 

@@ -25,13 +25,13 @@ use aerofin::aerodynamics::gas::free_stream::{
 };
 use aerofin::aerodynamics::strip::piston_theory::PistonDownwash;
 use aerofin::aerodynamics::Aerodynamics;
-use aerofin::coupling::aeroelastic::AeroelasticModel;
-use aerofin::coupling::correction::ModalCorrection;
-use aerofin::coupling::eigen::RESIDUAL_THRESHOLD;
+use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::simulation::{
     Inputs, Outputs, Simulation, SimulationSettings, FLUTTER_Q_MAX,
 };
-use aerofin::coupling::stability::{FlutterAnalysis, FlutterParams, FlutterResult};
+use aerofin::coupling::stability::eigen::RESIDUAL_THRESHOLD;
+use aerofin::coupling::stability::flutter::{FlutterAnalysis, FlutterParams, FlutterResult};
 use aerofin::geometry::fin::MountKind;
 use aerofin::geometry::Fin;
 use aerofin::model::variables::vr;

@@ -122,7 +122,7 @@ impl FreeStream {
 /// The dynamic pressure at which P∞ = 2q/(γM²) is the 1976 U.S. Standard Atmosphere's
 /// lowest pressure (0.3734 Pa, 86 km) \[Pa\]: q = γ/2 M² P(86 km) (1.65 Pa at M 2.51, 2.35 Pa at M 3). The
 /// smallest positive q the standard atmosphere gives a temperature for, and the lowest q the
-/// flutter search resolves ([`crate::coupling::stability::FlutterAnalysis::q_lowest`]).
+/// flutter search resolves ([`crate::coupling::stability::flutter::FlutterAnalysis::q_lowest`]).
 pub fn lowest_dynamic_pressure(mach: f64) -> f64 {
     0.5 * GAMMA * mach * mach * P_MIN_PA
 }

@@ -33,7 +33,7 @@ use std::fmt;
 
 /// Most lag terms supported (the time-domain state grows by n per lag).
 pub const MAX_LAGS: usize = 4;
-/// Default lag terms (see the fit-error study of `coupling::correction`).
+/// Default lag terms (see the fit-error study of `coupling::loads::correction`).
 pub const DEFAULT_LAGS: usize = 2;
 
 /// Why no fit was made.

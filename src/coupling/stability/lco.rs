@@ -20,10 +20,11 @@
 //! small against k_θ g: the symmetric single-input describing function) and dominated by
 //! one harmonic.
 
-use super::actuator::effective_stiffness_ratio;
-use super::aeroelastic::AeroelasticModel;
-use super::correction::ModalCorrection;
-use super::stability::{FlutterAnalysis, FlutterParams, StabilityError};
+use crate::coupling::loads::correction::ModalCorrection;
+use crate::coupling::model::actuator::effective_stiffness_ratio;
+use crate::coupling::model::aeroelastic::AeroelasticModel;
+use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
+use crate::coupling::stability::linearisation::StabilityError;
 use std::fmt;
 
 /// Settings of the describing-function analysis.
@@ -280,7 +281,7 @@ impl<'a> LcoSolver<'a> {
 /// against a stop there), so they are skipped rather than failing the analysis; any other
 /// error is returned.
 fn outside_validity(growth: Result<f64, LcoError>) -> Result<Option<f64>, LcoError> {
-    use super::equilibrium::EquilibriumError;
+    use crate::coupling::equilibrium::EquilibriumError;
     match growth {
         Ok(sigma) => Ok(Some(sigma)),
         Err(LcoError::Stability {

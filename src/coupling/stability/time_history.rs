@@ -91,7 +91,7 @@
 //! parabolic refinement. With several modes the fit returns the rate of the envelope, i.e.
 //! of the dominant mode once the others have decayed within the window.
 
-use super::eigen::{eigen, EigenError};
+use crate::coupling::stability::eigen::{eigen, EigenError};
 use nalgebra::{Complex, DMatrix, DVector, Matrix3};
 use std::f64::consts::PI;
 use std::fmt;
@@ -306,7 +306,7 @@ pub fn fmds(y: &[f64], dt: f64) -> Result<Fmds, TimeHistoryError> {
 }
 
 /// Roots of z⁴ + a₁z³ + a₂z² + a₃z + a₄ as the eigenvalues of its companion matrix C
-/// ([`super::eigen::eigen`]: balanced Francis QR with exceptional shifts, residuals checked,
+/// ([`crate::coupling::stability::eigen::eigen`]: balanced Francis QR with exceptional shifts, residuals checked,
 /// so spectra symmetric about the origin such as z⁴ + a₂z² + a₄ need no special case).
 pub fn quartic_roots(a: [f64; 4]) -> Result<[Complex<f64>; 4], EigenError> {
     let [a1, a2, a3, a4] = a;

@@ -32,10 +32,10 @@
 //! (fallback). Points come from a fixed pseudo-random sequence: the same fin and flight
 //! condition give the same model bit for bit.
 
-use super::aeroelastic::{AeroelasticModel, ModalWorkspace};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace};
 use faer::linalg::solvers::SolveLstsq;
 use faer::Mat;
 
@@ -432,10 +432,10 @@ impl CubicLoads {
 mod tests {
     use super::*;
     use crate::aerodynamics::gas::free_stream::FlowCondition;
-    use crate::coupling::aeroelastic::ModalTerms;
     use crate::coupling::equilibrium::EquilibriumParams;
+    use crate::coupling::model::modal_terms::ModalTerms;
     use crate::coupling::simulation::{Inputs, LoadModel, Simulation, SimulationSettings};
-    use crate::coupling::stability::linearise;
+    use crate::coupling::stability::linearisation::linearise;
     use crate::geometry::Fin;
 
     fn atm() -> (AeroelasticModel, FreeStream, Vec<f64>) {

@@ -46,18 +46,18 @@
 //! left as it was.
 //!
 //! With a reduced-order load model set ([`ModalNewmark::set_reduced_loads`],
-//! [`super::cubic_loads`]), the modal sub-iteration takes its loads from the model while the
+//! [`crate::coupling::loads::cubic_loads`]), the modal sub-iteration takes its loads from the model while the
 //! iterate lies in the model's trust region and evaluates them exactly otherwise; the
 //! iteration and its stopping rule are the same.
 
-use super::actuator::{crossing_fraction, Contact, DeadZone};
-use super::aeroelastic::ModalMount;
-use super::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
-use super::correction::{CorrectionOperators, RESULTANT_ROWS};
-use super::cubic_loads::{CubicLoads, CubicScratch};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::loads::correction::{CorrectionOperators, RESULTANT_ROWS};
+use crate::coupling::loads::cubic_loads::{CubicLoads, CubicScratch};
+use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
+use crate::coupling::model::aeroelastic::ModalMount;
+use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
 use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
 use nalgebra::DMatrix;
 use std::fmt;
@@ -90,7 +90,7 @@ pub fn default_time_step(model: &AeroelasticModel) -> f64 {
 /// spindle with a linear actuator spring the highest vector of the basis carries the rigid
 /// pitch (`docs/mount.md`): its own frequency is not a mode of the fin (1675 Hz against the
 /// clamped 3 mm ATM fin's highest retained 1154 Hz; the correction's frequency range leaves
-/// it out too, [`super::correction`]), and it is left out, which takes 2.3× fewer steps on
+/// it out too, [`crate::coupling::loads::correction`]), and it is left out, which takes 2.3× fewer steps on
 /// that fin (its command response is then resolved less: docs/validation.md). With
 /// free-play its contact transitions excite that vector, and it is kept
 /// ([`default_time_step`]), as in the full-order formulation.

@@ -24,8 +24,8 @@
 //! kept; the interpolated correction at a Mach number is a function of M alone (not of the
 //! order in which stations were built), so a restored FMU state reproduces it bit for bit.
 
-use super::aeroelastic::AeroelasticModel;
-use super::correction::{CorrectionError, ModalCorrection};
+use crate::coupling::loads::correction::{CorrectionError, ModalCorrection};
+use crate::coupling::model::aeroelastic::AeroelasticModel;
 use std::collections::BTreeMap;
 use std::ops::Add;
 use std::sync::Arc;
@@ -203,7 +203,7 @@ mod tests {
     use crate::aerodynamics::gas::free_stream::highest_dynamic_pressure;
     use crate::aerodynamics::loads::AeroSettings;
     use crate::aerodynamics::Aerodynamics;
-    use crate::coupling::stability::{FlutterAnalysis, FlutterParams};
+    use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
     use crate::geometry::Fin;
     use nalgebra::Complex;
 

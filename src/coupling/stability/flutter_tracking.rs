@@ -6,7 +6,7 @@
 //!
 //! At a tracked point (M, α) the flutter dynamic pressure q_F is the root of
 //! σ(q; M, α) = Re λ_c(q; M, α) = 0, λ_c the critical eigenvalue of the linearised system
-//! ([`super::stability`]). Its sensitivities follow from the implicit function theorem,
+//! ([`crate::coupling::stability`]). Its sensitivities follow from the implicit function theorem,
 //!
 //! ∂q_F/∂M = −σ_M/σ_q,  ∂q_F/∂α = −σ_α/σ_q,
 //!
@@ -30,11 +30,12 @@
 //! Everything depends only on the sequence of inputs at which the outputs were read, so the
 //! same sequence gives the same outputs; the tracker is part of the simulation state.
 
-use super::aeroelastic::AeroelasticModel;
-use super::correction::ModalCorrection;
-use super::stability::{
-    AeroelasticMode, FlutterAnalysis, FlutterLocation, FlutterParams, FlutterResult, StabilityError,
+use crate::coupling::loads::correction::ModalCorrection;
+use crate::coupling::model::aeroelastic::AeroelasticModel;
+use crate::coupling::stability::flutter::{
+    FlutterAnalysis, FlutterLocation, FlutterParams, FlutterResult,
 };
+use crate::coupling::stability::linearisation::{AeroelasticMode, StabilityError};
 use nalgebra::Complex;
 use std::sync::Arc;
 

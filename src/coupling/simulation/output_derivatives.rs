@@ -18,7 +18,7 @@
 //!   given static temperature); U∞ = M∞ a∞;
 //! * the lifting-surface correction's force rows F_z, M_y,
 //!   q∞ [A₀ x + (b/U) A₁ ẋ + (b/U)² A₂ ẍ + Σ A_{2+l} x_l + A₀,α α] (lifting-surface.md), its
-//!   coefficients A(M∞) interpolated between Mach stations ([`super::mach_stations`]) with
+//!   coefficients A(M∞) interpolated between Mach stations ([`crate::coupling::loads::mach_stations`]) with
 //!   the exact slope dA/dM of the interpolation ([`Simulation::correction_slope`]);
 //! * the coefficients C = F/(q∞ S) (C_L, C_D through cos α, sin α);
 //! * the actuator moment −k_θ D(θ − δ) − c_θ θ̇ (δ only).
@@ -28,15 +28,15 @@
 //! served: the full-order one recomputes the acceleration when an input changes and the
 //! linearised one its equilibrium, whose derivatives are not formed here.
 
-use super::aeroelastic::D8;
-use super::correction::ModalCorrection;
-use super::simulation::{Formulation, Simulation};
 use crate::aerodynamics::dual::Scalar;
 use crate::aerodynamics::gas::atmosphere::{log_temperature_slope_at_pressure, AtmosphereError};
 use crate::aerodynamics::gas::free_stream::GAMMA;
 #[cfg(doc)]
 use crate::aerodynamics::loads::AeroModel;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::loads::correction::ModalCorrection;
+use crate::coupling::model::aeroelastic::D8;
+use crate::coupling::simulation::{Formulation, Simulation};
 use std::fmt;
 
 /// The inputs, in the column order of [`OutputJacobian`]'s rows.

@@ -7,7 +7,7 @@
 //! and squaring with Padé approximants, Higham 2005). Built once per linearisation and time
 //! step; one step is a matrix–vector product.
 
-use super::stability::Linearisation;
+use crate::coupling::stability::linearisation::Linearisation;
 use nalgebra::{DMatrix, DVector};
 
 /// The discretised LTI system.

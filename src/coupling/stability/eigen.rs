@@ -1,6 +1,6 @@
 //! Eigenvalues and right eigenvectors of a general dense real matrix, checked by their
 //! residuals: the solver behind the aeroelastic modes of the state matrix
-//! ([`super::stability::Linearisation::modes`]), the spectral radius of the static
+//! ([`crate::coupling::stability::linearisation::Linearisation::modes`]), the spectral radius of the static
 //! fixed-point operator and the roots of the ARMA characteristic polynomial.
 //!
 //! # Algorithm

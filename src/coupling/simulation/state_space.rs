@@ -4,7 +4,7 @@
 //!
 //! About the equilibrium (x_e, ẋ = 0, x_l = 0) at the trim (M, q∞, α₀, δ₀) the perturbation
 //! state z = [x − x_e; ẋ; x_1 … x_L] (modal displacements, modal velocities, the lag states
-//! of the lifting-surface correction, [`super::correction`]) and the input
+//! of the lifting-surface correction, [`crate::coupling::loads::correction`]) and the input
 //! u = [α − α₀; δ − δ₀] \[rad\] obey
 //!
 //! ż = A z + B u,  y − y_e = C z + D u,
@@ -28,7 +28,7 @@
 //! analysis, so that A is the flutter analysis's state matrix; in the gap
 //! (|θ − δ| < g) the actuator carries nothing and B's δ column is zero.
 //!
-//! The outputs ([`OUTPUTS`]) are those of the FMU ([`super::simulation::Outputs`]) as
+//! The outputs ([`OUTPUTS`]) are those of the FMU ([`crate::coupling::simulation::Outputs`]) as
 //! functions of the state and the input: the tip deflections (Φ x at the tip), the tip
 //! twist atan((w_LE − w_TE)/c), the resultants of SE/LPT plus the correction's normal force
 //! and pitching moment rows (which contain ẍ: their C and D rows include the acceleration
@@ -36,17 +36,17 @@
 //! M_h = M_y + x_h F_z, the fin rotation θ = pᵀ x and the actuator moment
 //! −k_θ D(θ − δ) − c_θ θ̇ (both zero for a clamped fin).
 
-use super::aeroelastic::ModalTerms;
-use super::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
-use super::correction::{CorrectionOperators, ModalCorrection, RESULTANT_ROWS};
-use super::equilibrium::EquilibriumParams;
-use super::stability::{linearise, Linearisation, StabilityError};
 use crate::aerodynamics::dual::Scalar;
 use crate::aerodynamics::gas::free_stream::{FlowCondition, FlowError, FreeStream};
 #[cfg(doc)]
 use crate::aerodynamics::loads::AeroModel;
 use crate::aerodynamics::loads::AeroWorkspace;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::equilibrium::EquilibriumParams;
+use crate::coupling::loads::correction::{CorrectionOperators, ModalCorrection, RESULTANT_ROWS};
+use crate::coupling::model::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
+use crate::coupling::model::modal_terms::ModalTerms;
+use crate::coupling::stability::linearisation::{linearise, Linearisation, StabilityError};
 use nalgebra::DMatrix;
 use std::fmt;
 

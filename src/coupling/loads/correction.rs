@@ -18,7 +18,6 @@
 //! the lag states x_l being part of the dynamic state (Newmark, LTI, linearisation, FMU
 //! state). The correction depends on the Mach number only (and the mode shapes), not on q∞.
 
-use super::aeroelastic::AeroelasticModel;
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::lifting_surface::rational_fit::{lag_roots, FitError, RationalFit};
 use crate::aerodynamics::lifting_surface::{
@@ -26,6 +25,7 @@ use crate::aerodynamics::lifting_surface::{
 };
 use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::Aerodynamics;
+use crate::coupling::model::aeroelastic::AeroelasticModel;
 use nalgebra::{Complex, DMatrix};
 use std::fmt;
 
@@ -162,7 +162,7 @@ impl ModalCorrection {
     /// [`Self::for_model`] with the lag roots `roots` (None: its own, spread over the reduced
     /// frequencies the modes need at `mach`):
     /// corrections at several Mach numbers that share their lag roots share the meaning of
-    /// their lag states, so that they can be interpolated ([`super::mach_stations`]).
+    /// their lag states, so that they can be interpolated ([`crate::coupling::loads::mach_stations`]).
     pub fn with_lag_roots(
         model: &AeroelasticModel,
         mach: f64,
@@ -266,7 +266,7 @@ impl ModalCorrection {
 
     /// The weighted sum Σ w_j C_j of the fits of corrections `stations` = (C_j, w_j) that
     /// share their lag roots, as the correction at Mach `mach` (the interpolation of
-    /// [`super::mach_stations`]; the weights sum to 1). It has no samples (its fit error is
+    /// [`crate::coupling::loads::mach_stations`]; the weights sum to 1). It has no samples (its fit error is
     /// the largest of the stations') and no harmonic solver.
     pub fn blend(mach: f64, stations: &[(&ModalCorrection, f64)]) -> Self {
         let (first, _) = stations[0];

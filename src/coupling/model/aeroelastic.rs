@@ -6,12 +6,11 @@
 //! transverse, §4.2). Built once per fin; everything per flight condition or time step
 //! reuses it.
 
-use super::actuator::{Contact, DeadZone};
-use super::correction::CorrectionOperators;
 use crate::aerodynamics::dual::{Dual, Scalar};
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroModel, AeroSettings, AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::coupling::model::actuator::{Contact, DeadZone};
 use crate::geometry::Fin;
 use crate::structure::assembly::StructuralModel;
 use crate::structure::modes::{ModesError, NormalModes};
@@ -99,29 +98,6 @@ impl ModalMount {
             }
         }
         m
-    }
-}
-
-/// What acts on the modal coordinates at one flight condition besides the SE/LPT loads and
-/// the structure: the lifting-surface correction and the spindle's actuator.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct ModalTerms<'a> {
-    /// The correction's operators at the flight condition (None: strip theory).
-    pub correction: Option<&'a CorrectionOperators>,
-    /// The actuator command δ \[rad\] (spindle mount; ignored when clamped).
-    pub delta: f64,
-    /// A linear actuator spring k_e [N·m/rad] in place of the dead zone (the describing
-    /// function of the free-play analysis); None: the dead zone.
-    pub actuator_stiffness: Option<f64>,
-}
-
-impl<'a> ModalTerms<'a> {
-    /// The terms with the correction alone.
-    pub fn corrected(correction: Option<&'a CorrectionOperators>) -> Self {
-        Self {
-            correction,
-            ..Self::default()
-        }
     }
 }
 

@@ -5,34 +5,37 @@
 //! the state of the chosen formulation and its stepper. [`Simulation::advance`] sub-steps
 //! the formulation at the internal Δt over a communication interval and is transactional:
 //! on error the simulation is exactly as before the call. The flutter point follows the
-//! flight ([`super::flutter_tracking`]); the ZW margin, the smallest damping ratio and the
+//! flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin, the smallest damping ratio and the
 //! limit cycle come from a linearisation at the current inputs, recomputed only when those
 //! move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`] /
 //! [`STABILITY_Q_TOLERANCE`].
 
-use super::aeroelastic::{AeroelasticModel, ModalTerms};
-use super::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
-use super::cubic_loads::CubicLoads;
-use super::equilibrium::{
-    full_equilibrium, modal_coordinates, modal_equilibrium, EquilibriumError, EquilibriumParams,
-};
-use super::flutter_tracking::{
-    Anchor, FlutterEstimate, FlutterTracker, TrackedPoint, TrackingContext,
-};
-use super::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
-use super::lti::LtiStepper;
-use super::mach_stations::MachStations;
-use super::newmark::{
-    default_time_step, modal_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams,
-    State, StepError,
-};
-use super::stability::{
-    linearise, FlutterAnalysis, FlutterLocation, FlutterParams, StabilityError,
-};
+pub mod output_derivatives;
+pub mod state_space;
+
 use crate::aerodynamics::gas::free_stream::{
     highest_dynamic_pressure, lowest_dynamic_pressure, FlowCondition, FlowError, FreeStream,
 };
 use crate::aerodynamics::loads::{AeroSettings, Coefficients, Resultants};
+use crate::coupling::equilibrium::{
+    full_equilibrium, modal_coordinates, modal_equilibrium, EquilibriumError, EquilibriumParams,
+};
+use crate::coupling::loads::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
+use crate::coupling::loads::cubic_loads::CubicLoads;
+use crate::coupling::loads::mach_stations::MachStations;
+use crate::coupling::marching::lti::LtiStepper;
+use crate::coupling::marching::newmark::{
+    default_time_step, modal_time_step, FullNewmark, LoadEvaluations, ModalNewmark, NewmarkParams,
+    State, StepError,
+};
+use crate::coupling::model::aeroelastic::AeroelasticModel;
+use crate::coupling::model::modal_terms::ModalTerms;
+use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterLocation, FlutterParams};
+use crate::coupling::stability::flutter_tracking::{
+    Anchor, FlutterEstimate, FlutterTracker, TrackedPoint, TrackingContext,
+};
+use crate::coupling::stability::lco::{largest_stable, LcoError, LcoParams, LcoSolver};
+use crate::coupling::stability::linearisation::{linearise, StabilityError};
 use crate::geometry::Fin;
 use crate::structure::modes::ModesError;
 use std::fmt;
@@ -64,11 +67,11 @@ pub enum LoadModel {
     /// Evaluated exactly at every sub-iteration (default).
     #[default]
     Exact,
-    /// The reduced-order cubic model of [`super::cubic_loads`], fitted about the static
+    /// The reduced-order cubic model of [`crate::coupling::loads::cubic_loads`], fitted about the static
     /// equilibrium of a flight condition (Mach, q, α) with its measured error within
     /// `tolerance` (relative to the largest loads in its trust region), the exact loads
     /// outside the trust region. A fit costs [`fit_evaluations`] exact evaluations and up
-    /// to [`super::cubic_loads::RADIUS_TRIALS`] least-squares solves (0.1–0.4 s for 6
+    /// to [`crate::coupling::loads::cubic_loads::RADIUS_TRIALS`] least-squares solves (0.1–0.4 s for 6
     /// modes). The model is fitted when the simulation is built (its cost is part of the
     /// set-up) and, after a new Mach, q or α (which drops it; the actuator command δ does
     /// not), once the sub-iteration has spent one fit's worth of exact evaluations at the
@@ -280,7 +283,7 @@ pub struct Simulation {
     state: State,
     stepper: Stepper,
     resultants: Resultants<f64>,
-    /// The flutter point followed through the flight ([`super::flutter_tracking`]).
+    /// The flutter point followed through the flight ([`crate::coupling::stability::flutter_tracking`]).
     flutter: FlutterTracker,
     /// Inputs at which the stepper's Jacobians were formed.
     stepper_inputs: Inputs,
@@ -290,7 +293,7 @@ pub struct Simulation {
     /// The lifting-surface correction at the current Mach number (None with strip
     /// aerodynamics), interpolated from `stations` whenever Mach changes.
     correction: Option<Arc<ModalCorrection>>,
-    /// The correction at Mach stations ([`super::mach_stations`]), anchored at the Mach
+    /// The correction at Mach stations ([`crate::coupling::loads::mach_stations`]), anchored at the Mach
     /// number the simulation was built at.
     stations: Option<MachStations>,
     /// When to fit the reduced-order load model, and what was fitted.
@@ -299,10 +302,10 @@ pub struct Simulation {
 
 /// Exact load evaluations that one fit of the reduced-order load model of `n` modes makes
 /// (its first trust radius; [`CubicLoads::fit`] makes up to
-/// [`super::cubic_loads::RADIUS_TRIALS`]): the exact evaluations at one flight condition
+/// [`crate::coupling::loads::cubic_loads::RADIUS_TRIALS`]): the exact evaluations at one flight condition
 /// after which [`LoadModel::Cubic`] fits.
 pub fn fit_evaluations(n: usize) -> u64 {
-    super::cubic_loads::fit_evaluations(2 * n) as u64
+    crate::coupling::loads::cubic_loads::fit_evaluations(2 * n) as u64
 }
 
 /// The reduced-order load model at `fs` about `centre` (None: no fit within `tolerance`).
@@ -779,7 +782,7 @@ impl Simulation {
             let n = self.model.mode_count();
             let mut a = vec![0.0; n];
             lti.acceleration(&state.u, &state.v, &state.lag, &mut a);
-            let mut f = vec![0.0; n + super::correction::RESULTANT_ROWS];
+            let mut f = vec![0.0; n + crate::coupling::loads::correction::RESULTANT_ROWS];
             ops.force(&state.u, &state.v, &a, &state.lag, &mut f);
             ops.correct_resultants(&f, self.model.aero.hinge_x, &mut r);
         }
@@ -969,7 +972,7 @@ impl Simulation {
                 let le = mesh.node(0, mesh.n_s);
                 let te = mesh.node(mesh.n_c, mesh.n_s);
                 let chord = mesh.x[te] - mesh.x[le];
-                super::aeroelastic::TipResponse {
+                crate::coupling::model::aeroelastic::TipResponse {
                     mid_chord: (1.0 - wb) * w(a) + wb * w(b),
                     leading_edge: w(le),
                     trailing_edge: w(te),
@@ -1043,7 +1046,7 @@ impl Simulation {
     }
 
     /// The flutter point at the current Mach number and incidence: a full search, or the
-    /// last one's point tracked to here ([`super::flutter_tracking`]).
+    /// last one's point tracked to here ([`crate::coupling::stability::flutter_tracking`]).
     fn flutter_point(&mut self) -> Result<FlutterEstimate, SimulationError> {
         let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
         self.with_tracker(|tracker, ctx| {
@@ -1059,7 +1062,9 @@ impl Simulation {
 
     /// The full flutter search at the current Mach number and incidence (with the
     /// correction in use), which the tracked flutter outputs stand in for.
-    pub fn full_flutter_search(&self) -> Result<super::stability::FlutterResult, SimulationError> {
+    pub fn full_flutter_search(
+        &self,
+    ) -> Result<crate::coupling::stability::flutter::FlutterResult, SimulationError> {
         let (mach, alpha) = (self.inputs.mach, self.inputs.alpha);
         FlutterAnalysis::new(&self.model, mach, alpha, self.flutter_params(mach))
             .with_correction(self.correction.as_deref())
@@ -1083,7 +1088,7 @@ impl Simulation {
     /// The sensitivities of the flutter outputs at the current inputs,
     /// [∂q_F/∂M, ∂q_F/∂α, ∂f_F/∂M, ∂f_F/∂α] \[Pa, Pa/rad, Hz, Hz/rad\]: those of the
     /// first-order expansion the tracker gives near its last point
-    /// ([`super::flutter_tracking`]); zero where its output is held (no crossing, or a full
+    /// ([`crate::coupling::stability::flutter_tracking`]); zero where its output is held (no crossing, or a full
     /// search's at-or-below result).
     pub fn flutter_sensitivities(&mut self) -> Result<[f64; 4], SimulationError> {
         self.flutter_point()?;
@@ -1107,7 +1112,7 @@ impl Simulation {
     }
 
     /// Flutter outputs at the current inputs: the flutter point followed through the
-    /// flight ([`super::flutter_tracking`]); the ZW margin, damping and limit cycle from a
+    /// flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin, damping and limit cycle from a
     /// linearisation at the current inputs, redone when they move beyond the recompute
     /// tolerances.
     pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
@@ -1135,7 +1140,7 @@ impl Simulation {
                     .map(|m| m.damping_ratio)
                     .fold(f64::INFINITY, f64::min);
                 let zw = if modes.len() >= 2 {
-                    super::stability::zimmerman_weissenburger(
+                    crate::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger(
                         modes[0].eigenvalue,
                         modes[1].eigenvalue,
                     )
@@ -1159,7 +1164,7 @@ impl Simulation {
     }
 
     /// The largest stable free-play limit-cycle amplitude at the current inputs \[rad\]
-    /// (describing function, [`super::lco`]; 0 without free-play or without a stable cycle).
+    /// (describing function, [`crate::coupling::stability::lco`]; 0 without free-play or without a stable cycle).
     fn lco_amplitude(&self) -> Result<f64, SimulationError> {
         if !self
             .model
