@@ -6,6 +6,7 @@
 # (the crashing input is written to fuzz/artifacts/fmi_calls/).
 #
 #   bash fuzz/run_ci.sh [SECONDS]
+#   bash fuzz/run_ci.sh --build-only     (install cargo-fuzz if missing and build; no run)
 #
 # Stable Rust only: RUSTC_BOOTSTRAP=1 lets cargo-fuzz pass its -Z flags (sanitizer) to the
 # stable compiler. Cost on the 2-core machine: cargo-fuzz install about 2 min, the
@@ -19,6 +20,9 @@ fi
 export RUSTC_BOOTSTRAP=1
 mkdir -p corpus/fmi_calls artifacts/fmi_calls
 cargo fuzz build --debug-assertions fmi_calls
+if [ "$seconds" = "--build-only" ]; then
+    exit 0
+fi
 log=artifacts/fmi_calls/ci.log
 if ! cargo fuzz run --debug-assertions fmi_calls corpus/fmi_calls seeds -- \
     -max_total_time="$seconds" -max_len=4096 -timeout=60 -rss_limit_mb=6144 \

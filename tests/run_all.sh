@@ -2,30 +2,82 @@
 # Runs every test of the project (the README's test command): the Rust workspace (unit
 # tests, validation against physics.md (the project's physics specification, kept outside
 # the repository), C-ABI dlopen tests, CLI tests, the bounded random-fin campaign, model-description
-# drift), then the packaged FMU through FMPy and libcosim in a venv (validate, FMU states,
-# FMU vs CLI to the last digit, a co-simulation master loop, the quick start; the FMI 3.0
-# FMU: validate, the quick start equal to the FMI 2.0 FMU bit for bit, its state round
-# trip), then the
-# C ABI under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
+# drift, module layering, our numerics against the crates), then the packaged FMUs through
+# FMPy and libcosim in a venv (validate, FMU states, FMU vs CLI to the last digit, a
+# co-simulation master loop, the quick start; the FMI 3.0 FMU: validate, the quick start
+# equal to the FMI 2.0 FMU bit for bit, its state round trip; the examples), the C ABI
+# under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
+#
+# Every artefact is built once. What does not need both cores runs beside what does: the
+# venv's packages download while the workspace builds; the fuzzer's toolchain and
+# instrumented build fill the cores the test binaries leave idle; after the workspace
+# tests, the FMU checks, the examples, memcheck and then the fuzz run go side by side. Each lane's output is kept in target/test-logs/ and printed when it ends; the
+# elapsed time of every stage is printed as it starts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+logs=target/test-logs
+mkdir -p "$logs"
+started=$(date +%s)
+stage() { echo "[$(($(date +%s) - started)) s] $*"; }
+
+# Runs "$@" in the background with its output in $logs/$1.log; `join` waits for it.
+declare -A lanes=()
+lane() {
+    local name=$1
+    shift
+    stage "start: $name"
+    ("$@") >"$logs/$name.log" 2>&1 &
+    lanes[$name]=$!
+}
+join() {
+    local name=$1 status=0
+    wait "${lanes[$name]}" || status=$?
+    unset "lanes[$name]"
+    stage "end: $name (exit $status)"
+    sed "s/^/  $name | /" "$logs/$name.log"
+    if [ "$status" -ne 0 ]; then
+        echo "FAILED: $name (log: $logs/$name.log)" >&2
+        for other in "${!lanes[@]}"; do kill "${lanes[$other]}" 2>/dev/null || true; done
+        exit "$status"
+    fi
+}
+
+venv() {
+    if [ ! -x .venv/bin/python ]; then
+        python3 -m venv .venv
+    fi
+    .venv/bin/pip install --quiet --disable-pip-version-check fmpy libcosimpy matplotlib \
+        "dask[distributed]" pyarrow pytest control
+}
+lane venv venv
+lane fuzz-build bash fuzz/run_ci.sh --build-only
+
+stage "cargo test --workspace --release"
 cargo test --workspace --release
+stage "fmu-build, aerofin-cli"
 cargo run --release -p fmu-build
 cargo build --release -p aerofin-cli
-if [ ! -x .venv/bin/python ]; then
-    python3 -m venv .venv
-fi
-.venv/bin/pip install --quiet --disable-pip-version-check fmpy libcosimpy matplotlib "dask[distributed]" pyarrow pytest control
+join venv
+
 FMU=target/fmu/AeroelasticFin.fmu
-.venv/bin/fmpy validate "$FMU"
-.venv/bin/python tests/fmpy_check.py "$FMU"
 FMU3=target/fmu/AeroelasticFin-fmi3.fmu
-.venv/bin/fmpy validate "$FMU3"
-.venv/bin/python tests/fmi3_check.py "$FMU3" "$FMU"
-.venv/bin/python examples/quickstart.py "$FMU3"
-.venv/bin/python tests/fmu_vs_cli.py "$FMU" target/release/aerofin
-.venv/bin/python tests/cosim_master.py "$FMU" target/release/aerofin
-.venv/bin/python examples/quickstart.py "$FMU"
-.venv/bin/python -m pytest -q tests/test_examples.py
-bash tests/memcheck/run.sh
-bash fuzz/run_ci.sh 60
+fmu_checks() {
+    .venv/bin/fmpy validate "$FMU"
+    .venv/bin/python tests/fmpy_check.py "$FMU"
+    .venv/bin/fmpy validate "$FMU3"
+    .venv/bin/python tests/fmi3_check.py "$FMU3" "$FMU"
+    .venv/bin/python examples/quickstart.py "$FMU3"
+    .venv/bin/python tests/fmu_vs_cli.py "$FMU" target/release/aerofin
+    .venv/bin/python tests/cosim_master.py "$FMU" target/release/aerofin
+    .venv/bin/python examples/quickstart.py "$FMU"
+}
+lane fmu-checks fmu_checks
+lane examples .venv/bin/python -m pytest -q tests/test_examples.py
+lane memcheck bash tests/memcheck/run.sh
+join fuzz-build
+join memcheck
+lane fuzz bash fuzz/run_ci.sh 60
+join fmu-checks
+join examples
+join fuzz
+stage "all tests passed"
