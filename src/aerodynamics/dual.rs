@@ -13,6 +13,17 @@
 //!
 //! Scalars are compared through [`Scalar::re`]: there is deliberately no
 //! `PartialOrd` bound, so a branch never silently depends on a derivative part.
+//!
+//! # Why not num-dual (`docs/numerics.md`)
+//!
+//! num-dual 0.11's stack-allocated `DualSVec64<8>` runs the same strip-station kernel
+//! (the weak oblique shock, the Prandtl–Meyer and Mach angles, an isentropic ratio and the
+//! third-order piston increment with 8 derivative directions, `tests/numerics/dual_kernel.rs`)
+//! to the same numbers (largest relative difference 2.4e−14 over 1000 inputs) and, like
+//! `Dual<8>`, without allocating, but in 0.78 µs per evaluation against 0.35 µs
+//! (`cargo bench --bench numerics`, `dual/*`): its derivative part is an `Option` of a
+//! nalgebra vector, matched at every operation. `Dual<N>` is kept: 2.2× faster and no
+//! dependency.
 
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};

@@ -42,6 +42,21 @@
 //!    what the check certifies.
 //! 5. **Back to A:** v = D u, scaled to unit 2-norm.
 //!
+//! # Why not faer's eigendecomposition alone (`docs/numerics.md`)
+//!
+//! Steps 2 and 4 are this module's, step 3 is faer's. On the random-fin campaign's state
+//! matrices (`tests/numerics_vs_crates.rs`: 101 matrices, 4 × 4 to 96 × 96, clamped and
+//! spindle, with and without the lifting-surface correction), faer's `Mat::eigen` applied
+//! to A alone gives eigenvalues off mpmath's by up to 6.8e−7 relative (median 1.2e−10, 873
+//! of 1687 values above 1e−10; the 86 matrices up to 40 × 40), this module by up to 7.9e−14
+//! (median 7.5e−16, none above 1e−10). faer alone leaves 2 of the 101 matrices above the
+//! residual bound 30 n ε on A itself and 99 above it on the balanced B, this module none;
+//! and it is no faster: 0.41 ms per matrix, this module 0.40 ms with the balancing and the
+//! checks (`cargo bench --bench numerics`, `eigen/*`; ours/faer 0.66–1.01 in four runs on
+//! the shared machine). The flutter search solves one state matrix per sweep point and per
+//! step of its root refinement, and decides on the sign of the small damping Re λ: the
+//! module is kept.
+//!
 //! The order of the eigenvalues is that of the diagonal blocks of the Schur form, each
 //! complex-conjugate pair adjacent with the positive imaginary part first. Real eigenvalues
 //! have an imaginary part of exactly zero.

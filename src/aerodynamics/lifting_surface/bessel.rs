@@ -8,6 +8,15 @@
 //! 1 = J_0(z) + 2 Σ_{k≥1} J_{2k}(z). Negative arguments use J_n(−z) = (−1)ⁿ J_n(z).
 //! The lifting-surface kernel needs the even orders J_{2n}(k̄_M x̄) of the series
 //! cos(z cos θ) = J_0(z) + 2 Σ_{n≥1} (−1)ⁿ J_{2n}(z) cos 2nθ (A&S 9.1.44).
+//!
+//! # Why not puruspe (`docs/numerics.md`)
+//!
+//! puruspe 0.4's `Jn(n, z)` runs a recurrence of its own for each order. Against mpmath at
+//! every order the Mach box takes at 48 arguments from 0.01 to 100 (3032 values,
+//! `tests/numerics/bessel_reference.txt`), the largest absolute error is 4.5e−16 here and
+//! 1.4e−15 there; all 3032 values take 52 µs here, one recurrence per argument, and 1.10 ms
+//! there, one call per order (`cargo bench --bench numerics`, `bessel/*`). This module is
+//! kept.
 
 /// Fills `out[n] = J_n(z)` for n = 0..out.len().
 pub fn bessel_j_orders(z: f64, out: &mut [f64]) {
