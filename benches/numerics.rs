@@ -2,7 +2,7 @@
 //! same inputs as `tests/numerics_vs_crates.rs`.
 //!
 //! * `eigen/ours` and `eigen/faer_alone`: every state matrix of the random-fin sample
-//!   (`tests/numerics/state_matrices.rs`) through `coupling::eigen::eigen` and through
+//!   (`tests/numerics/state_matrices.rs`) through `coupling::stability::eigen::eigen` and through
 //!   faer's `Mat::eigen` alone (the faer matrix built outside the timing).
 //! * `dual/ours_dual8` and `dual/num_dual_svec8`: the strip-station kernel
 //!   (`tests/numerics/dual_kernel.rs`) at 1000 inputs with 8 derivative directions.
@@ -26,7 +26,7 @@ mod state_matrices;
 
 use aerofin::aerodynamics::dual::Dual;
 use aerofin::aerodynamics::lifting_surface::bessel::bessel_j_orders;
-use aerofin::coupling::eigen::eigen;
+use aerofin::coupling::stability::eigen::eigen;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use num_dual::DualSVec64;
 use std::time::Duration;

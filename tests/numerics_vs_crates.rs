@@ -2,7 +2,7 @@
 //! failure and allocation columns of its table; the time columns are
 //! `cargo bench --bench numerics`.
 //!
-//! * Eigen-solver: `coupling::eigen::eigen` (balancing, faer's real Schur form and
+//! * Eigen-solver: `coupling::stability::eigen::eigen` (balancing, faer's real Schur form and
 //!   eigenvectors, the residual check with its inverse-iteration and Rayleigh-quotient
 //!   repairs) beside faer's `Mat::eigen` alone, on the random-fin campaign's state matrices
 //!   (`numerics/state_matrices.rs`).
@@ -27,7 +27,7 @@ mod state_matrices;
 
 use aerofin::aerodynamics::dual::Dual;
 use aerofin::aerodynamics::lifting_surface::bessel::bessel_j_orders;
-use aerofin::coupling::eigen::{balance, eigen, RESIDUAL_THRESHOLD};
+use aerofin::coupling::stability::eigen::{balance, eigen, RESIDUAL_THRESHOLD};
 use nalgebra::{Complex, DMatrix};
 use num_dual::DualSVec64;
 use std::alloc::{GlobalAlloc, Layout, System};
