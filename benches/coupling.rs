@@ -38,9 +38,9 @@ use aerofin::aerodynamics::loads::AeroSettings;
 use aerofin::coupling::equilibrium::{full_equilibrium, EquilibriumParams};
 use aerofin::coupling::loads::correction::ModalCorrection;
 use aerofin::coupling::marching::lti::LtiStepper;
-use aerofin::coupling::marching::newmark::{
-    default_time_step, FullNewmark, ModalNewmark, NewmarkParams, State,
-};
+use aerofin::coupling::marching::newmark::{default_time_step, NewmarkParams, State};
+use aerofin::coupling::marching::full_order::FullNewmark;
+use aerofin::coupling::marching::modal::ModalNewmark;
 use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::model::modal_terms::ModalTerms;
 use aerofin::coupling::simulation::{Inputs, LoadModel, Simulation, SimulationSettings};

@@ -22,7 +22,9 @@
 #![allow(clippy::missing_safety_doc)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
-use super::instance::{Call, Instance, InstantiateArgs, Scalar};
+use super::calling_sequence::Call;
+use super::instance::{Instance, InstantiateArgs};
+use super::value_checks::Scalar;
 use super::types::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
     fmi2Real, fmi2Status, fmi2String, fmi2ValueReference, from_bool, to_bool, Fmi2StatusKind,

@@ -32,7 +32,10 @@
 #![allow(clippy::missing_safety_doc)]
 #![deny(unsafe_op_in_unsafe_fn)]
 
-use super::instance::{Call, Host, Instance, InstantiateArgs, Scalar};
+use super::calling_sequence::Call;
+use super::instance::{Instance, InstantiateArgs};
+use super::logging::Host;
+use super::value_checks::Scalar;
 use super::model_api::CoSimModel;
 use super::types::{fmi2Status, Fmi2StatusKind};
 use super::types3::{

@@ -14,8 +14,10 @@
 //!   itself (its variable table is the one source of every `ScalarVariable`).
 //! * [`model_description`]: what the FMI layer adds to `modelDescription.xml` (units,
 //!   capability flags, log categories), the model structure and the GUID.
-//! * [`instance`]: one FMU instance: the calling-sequence state machine, checks, logging,
-//!   FMU states.
+//! * [`instance`]: one FMU instance: its calls through the calling sequence, the model's
+//!   values, FMU states; over [`calling_sequence`] (the state machine and which call is
+//!   allowed where), [`value_checks`] (every value against the variable table) and
+//!   [`logging`] (the host's callback and the log categories).
 //! * [`state`]: the versioned, checksummed format of serialised FMU states.
 //! * [`resource`]: parsing of `fmuResourceLocation`.
 //! * [`types`]: the C types of `fmi2TypesPlatform.h`/`fmi2FunctionTypes.h`.
@@ -24,15 +26,18 @@
 //!   [`instance`] (the FMI 3.0 calling sequence of a Co-Simulation FMU without event mode,
 //!   clocks or configuration mode maps one to one on FMI 2.0's).
 
+pub mod calling_sequence;
 pub mod exports;
 pub mod exports3;
 pub mod instance;
+pub mod logging;
 pub mod model_api;
 pub mod model_description;
 pub mod resource;
 pub mod state;
 pub mod types;
 pub mod types3;
+pub mod value_checks;
 pub mod variables;
 
 pub use model_api::{
