@@ -193,8 +193,8 @@ fn modal_and_full_order_time_histories_agree() {
 #[test]
 fn quasi_newton_coupling_matches_fixed_point() {
     use aerofin::coupling::equilibrium::{modal_equilibrium, EquilibriumParams};
-    use aerofin::coupling::marching::newmark::{default_time_step, NewmarkParams, State};
     use aerofin::coupling::marching::modal::ModalNewmark;
+    use aerofin::coupling::marching::newmark::{default_time_step, NewmarkParams, State};
     use aerofin::coupling::stability::linearisation::linearise;
     let model = atm();
     let f = fs(100e3, 0.5);

@@ -2,8 +2,6 @@
 //! Sequence from Master to Slave"): the states an instance can be in, the calls, and the
 //! table of which call is allowed in which state.
 
-use super::types::Fmi2StatusKind;
-
 /// The states of the Co-Simulation state machine (FMI 2.0 section 4.2.4) that this FMU can
 /// be in. *stepInProgress* and *stepCanceled* never occur: steps are synchronous.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -23,7 +21,7 @@ pub enum Phase {
 }
 
 impl Phase {
-    const ALL: [Phase; 6] = [
+    pub(super) const ALL: [Phase; 6] = [
         Phase::Instantiated,
         Phase::InitializationMode,
         Phase::StepComplete,
@@ -48,7 +46,7 @@ impl Phase {
         1 << (self as u8)
     }
 
-    fn from_u8(x: u8) -> Option<Self> {
+    pub(super) fn from_u8(x: u8) -> Option<Self> {
         Self::ALL.get(usize::from(x)).copied()
     }
 }

@@ -24,12 +24,12 @@
 
 use super::calling_sequence::Call;
 use super::instance::{Instance, InstantiateArgs};
-use super::value_checks::Scalar;
 use super::types::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
     fmi2Real, fmi2Status, fmi2String, fmi2ValueReference, from_bool, to_bool, Fmi2StatusKind,
     FMI2_TYPES_PLATFORM, FMI2_VERSION,
 };
+use super::value_checks::Scalar;
 use super::variables::BaseType;
 use std::ffi::CStr;
 use std::os::raw::{c_char, c_int};

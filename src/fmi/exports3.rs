@@ -35,7 +35,6 @@
 use super::calling_sequence::Call;
 use super::instance::{Instance, InstantiateArgs};
 use super::logging::Host;
-use super::value_checks::Scalar;
 use super::model_api::CoSimModel;
 use super::types::{fmi2Status, Fmi2StatusKind};
 use super::types3::{
@@ -44,6 +43,7 @@ use super::types3::{
     fmi3String, fmi3ValueReference, from_bool3, status3, to_bool3, FMI3_ERROR, FMI3_FALSE,
     FMI3_VERSION,
 };
+use super::value_checks::Scalar;
 use super::variables::{BaseType, Kind};
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_void};

@@ -30,22 +30,19 @@
 //!   same instance at once, or a logger callback that re-enters it, get `fmi2Error` instead
 //!   of undefined behaviour or a deadlock. Different instances never share anything.
 
-
-use super::model_api::{CoSimModel, Experiment, LogCategory, Logger, ModelError, Severity};
+use super::calling_sequence::{allowed_list, Call, Phase};
+use super::logging::{Host, Sink, ALL_CATEGORIES, STATUS_CATEGORIES};
+use super::model_api::{CoSimModel, Experiment, LogCategory, ModelError, Severity};
 use super::state::{self, Reader, StateFormatError, Writer};
-use super::types::{fmi2CallbackFunctions, fmi2FMUstate, fmi2Status, Fmi2StatusKind};
-use super::types3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, status3};
+use super::types::{fmi2FMUstate, fmi2Status, Fmi2StatusKind};
+use super::value_checks::{check_value, lookup, model_get, model_set, settable, Scalar};
 use super::variables::ValueReference;
-use super::variables::{BaseType, Causality, Initial, Kind, ModelInfo, Variability, Variable};
+use super::variables::{BaseType, Causality};
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{Mutex, TryLockError};
-use super::calling_sequence::{allowed_list, Call, Phase};
-use super::logging::{Host, Sink, ALL_CATEGORIES, STATUS_CATEGORIES};
-use super::value_checks::{check_value, lookup, model_get, model_set, settable, Scalar};
-
 
 /// Marks a live [`Instance`] (checked on every call, to catch a stale or foreign pointer).
 const INSTANCE_MAGIC: u64 = u64::from_le_bytes(*b"AFINinst");
@@ -117,7 +114,7 @@ impl Glue {
     }
 }
 
-
+/// The mutable part of an instance, behind its mutex.
 struct Inner<M> {
     model: M,
     glue: Glue,
@@ -193,7 +190,6 @@ const TIME_TOLERANCE: f64 = 1e-12;
 fn same_time(a: f64, b: f64) -> bool {
     (a - b).abs() <= TIME_TOLERANCE * a.abs().max(b.abs()).max(1.0)
 }
-
 
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
     if let Some(s) = payload.downcast_ref::<&str>() {
@@ -1087,6 +1083,9 @@ impl<M: CoSimModel> Drop for Instance<M> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::model_api::Logger;
+    use crate::fmi::types::fmi2CallbackFunctions;
+    use crate::fmi::variables::ModelInfo;
     use crate::model::variables::vr;
 
     /// A minimal non-transactional model for the glue's own tests: its step always mutates

@@ -2,17 +2,11 @@
 //! the FMI 2.0 `fmi2CallbackLogger` or the FMI 3.0 `fmi3LogMessageCallback`, the instance
 //! name, and the enabled log categories.
 
-use super::model_api::{CoSimModel, Experiment, LogCategory, Logger, ModelError, Severity};
-use super::state::{self, Reader, StateFormatError, Writer};
-use super::types::{fmi2CallbackFunctions, fmi2FMUstate, fmi2Status, Fmi2StatusKind};
+use super::calling_sequence::Call;
+use super::model_api::{LogCategory, Logger, ModelError, Severity};
+use super::types::{fmi2CallbackFunctions, fmi2Status};
 use super::types3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, status3};
-use super::variables::ValueReference;
-use super::variables::{BaseType, Causality, Initial, Kind, ModelInfo, Variability, Variable};
 use std::ffi::{CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::{Mutex, TryLockError};
 
 /// All category bits.
 pub(super) const ALL_CATEGORIES: u8 = LogCategory::Events.bit()
@@ -86,7 +80,7 @@ impl<'a> Sink<'a> {
         }
     }
 
-    fn status_of(category: LogCategory) -> fmi2Status {
+    pub(super) fn status_of(category: LogCategory) -> fmi2Status {
         match category {
             LogCategory::Events | LogCategory::All => fmi2Status::OK,
             LogCategory::StatusWarning => fmi2Status::Warning,
@@ -147,19 +141,19 @@ impl<'a> Sink<'a> {
         self.emit(LogCategory::StatusError, fmi2Status::Error, message);
     }
 
-    fn warning(&self, message: &str) {
+    pub(super) fn warning(&self, message: &str) {
         self.emit(LogCategory::StatusWarning, fmi2Status::Warning, message);
     }
 
     /// Logs `f()` under `logAll`, formatting only if that category is on.
-    fn trace(&self, f: impl FnOnce() -> String) {
+    pub(super) fn trace(&self, f: impl FnOnce() -> String) {
         if self.enabled(LogCategory::All) {
             self.emit(LogCategory::All, fmi2Status::OK, &f());
         }
     }
 
     /// Logs a model error for `call` and returns the matching status.
-    fn model_error(&self, call: Call, e: &ModelError) -> fmi2Status {
+    pub(super) fn model_error(&self, call: Call, e: &ModelError) -> fmi2Status {
         match e.severity {
             Severity::Discard => {
                 self.emit(

@@ -3,17 +3,10 @@
 //! the current state, whether a value has the variable's type and lies within its bounds,
 //! and the lookup of a value reference.
 
-use super::model_api::{CoSimModel, Experiment, LogCategory, Logger, ModelError, Severity};
-use super::state::{self, Reader, StateFormatError, Writer};
-use super::types::{fmi2CallbackFunctions, fmi2FMUstate, fmi2Status, Fmi2StatusKind};
-use super::types3::{fmi3InstanceEnvironment, fmi3LogMessageCallback, status3};
+use super::calling_sequence::{Call, Phase};
+use super::model_api::{CoSimModel, ModelError};
 use super::variables::ValueReference;
 use super::variables::{BaseType, Causality, Initial, Kind, ModelInfo, Variability, Variable};
-use std::ffi::{CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::{Mutex, TryLockError};
 
 /// A scalar value in transit between the C API and the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,9 +19,7 @@ pub enum Scalar {
     Boolean(bool),
 }
 
-/// The mutable part of an instance, behind its mutex.
-
-fn settable(v: &Variable, phase: Phase) -> Result<(), String> {
+pub(super) fn settable(v: &Variable, phase: Phase) -> Result<(), String> {
     // FMI 2.0 section 4.2.4 table, footnotes on fmi2SetXXX.
     let ok = match phase {
         Phase::Instantiated => {
@@ -168,4 +159,3 @@ pub(super) fn model_set<M: CoSimModel>(
         Scalar::Boolean(b) => model.set_boolean(vr, b),
     }
 }
-

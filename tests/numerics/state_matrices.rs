@@ -8,8 +8,8 @@
 //! its lag states. Samples whose fin, modes, correction or equilibrium is an answer (an
 //! error) give no matrix.
 
-use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::loads::correction::ModalCorrection;
+use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
 use aerofin::geometry::Fin;
 use nalgebra::DMatrix;

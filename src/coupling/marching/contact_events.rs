@@ -4,20 +4,8 @@
 //! the scheme its second order and add energy). Generic over the stepper
 //! ([`SplitStep`]: the modal and the full-order steppers implement it).
 
-
-use crate::aerodynamics::gas::free_stream::FreeStream;
-use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
-use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
-use crate::coupling::loads::correction::{CorrectionOperators, RESULTANT_ROWS};
-use crate::coupling::loads::cubic_loads::{CubicLoads, CubicScratch};
-use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
-use crate::coupling::model::aeroelastic::ModalMount;
-use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
-use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
-use nalgebra::DMatrix;
-use std::fmt;
-use std::sync::Arc;
 use crate::coupling::marching::newmark::{State, StepError, BETA_N};
+use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
 
 /// Most parts one step is split into at free-play contacts.
 pub(super) const MAX_SPLITS: usize = 4;
@@ -227,10 +215,10 @@ pub(super) fn step_with_contacts<S: SplitStep>(
         .map(|(it, r)| (total + it, r))
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coupling::marching::newmark::kinematics;
 
     /// Stiffness k₀ of the spring that acts in the gap too \[1/s²\].
     const SPRING: f64 = 100.0;
@@ -381,4 +369,3 @@ mod tests {
         assert!(counts[1] > counts[0], "{counts:?}");
     }
 }
-

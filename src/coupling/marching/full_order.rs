@@ -3,21 +3,16 @@
 //! once (structural damping, if any, is the modal C on the retained modes, applied on the
 //! right-hand side); the lifting-surface correction acts on the retained modes.
 
-
 use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::coupling::loads::correction::{CorrectionOperators, RESULTANT_ROWS};
-use crate::coupling::loads::cubic_loads::{CubicLoads, CubicScratch};
-use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
-use crate::coupling::model::aeroelastic::ModalMount;
-use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
+use crate::coupling::marching::contact_events::{step_with_contacts, Pitch, SplitStep};
+use crate::coupling::marching::newmark::{NewmarkParams, State, StepError, BETA_N, GAMMA_N};
+use crate::coupling::model::actuator::{Contact, DeadZone};
+use crate::coupling::model::aeroelastic::AeroelasticModel;
 use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
 use nalgebra::DMatrix;
-use std::fmt;
-use std::sync::Arc;
-use crate::coupling::marching::newmark::{kinematics, NewmarkParams, State, StepError, BETA_N, GAMMA_N};
-use crate::coupling::marching::contact_events::{step_with_contacts, Pitch, SplitStep};
 
 /// The full-order stepper at a flight condition, as [`step_with_contacts`] splits its
 /// steps (no predictor: its fixed point starts from the loads).
@@ -53,7 +48,6 @@ impl SplitStep for FullSplit<'_> {
         None
     }
 }
-
 
 /// Full-order Newmark stepper (all free DOF, sparse).
 #[derive(Clone, Debug)]
@@ -590,4 +584,3 @@ impl FullNewmark {
         })
     }
 }
-

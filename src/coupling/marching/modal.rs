@@ -40,21 +40,20 @@
 //! iterate lies in the model's trust region and evaluates them exactly otherwise; the
 //! iteration and its stopping rule are the same.
 
-
 use crate::aerodynamics::gas::free_stream::FreeStream;
-use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
+use crate::aerodynamics::loads::Resultants;
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::coupling::loads::correction::{CorrectionOperators, RESULTANT_ROWS};
 use crate::coupling::loads::cubic_loads::{CubicLoads, CubicScratch};
-use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
+use crate::coupling::marching::contact_events::{step_with_contacts, Pitch, SplitStep};
+use crate::coupling::marching::newmark::{
+    kinematics, NewmarkParams, State, StepError, BETA_N, GAMMA_N,
+};
+use crate::coupling::model::actuator::Contact;
 use crate::coupling::model::aeroelastic::ModalMount;
 use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
-use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
 use nalgebra::DMatrix;
-use std::fmt;
 use std::sync::Arc;
-use crate::coupling::marching::newmark::{kinematics, NewmarkParams, State, StepError, BETA_N, GAMMA_N};
-use crate::coupling::marching::contact_events::{step_with_contacts, Pitch, SplitStep};
 
 /// A dense LU factorisation with partial pivoting of an n × n matrix (n ≤ a few dozen),
 /// stored in place, for the Newton matrices of the modal step: re-formed without
@@ -206,7 +205,6 @@ pub struct LoadEvaluations {
     pub exact: u64,
     pub reduced: u64,
 }
-
 
 impl ModalNewmark {
     /// A stepper; `jacobians` = (K_a, C_a) row-major n × n for the quasi-Newton matrix,
@@ -781,7 +779,6 @@ impl ModalNewmark {
     }
 }
 
-
 /// The modal stepper at a flight condition, as [`step_with_contacts`] splits its steps.
 struct ModalSplit<'a> {
     stepper: &'a mut ModalNewmark,
@@ -828,4 +825,3 @@ impl SplitStep for ModalSplit<'_> {
         Some(self.pitch(&self.stepper.next))
     }
 }
-

@@ -13,19 +13,9 @@
 //! [`crate::coupling::marching::full_order`] (all free DOF); both split their steps at
 //! free-play contacts ([`crate::coupling::marching::contact_events`]).
 
-
-use crate::aerodynamics::gas::free_stream::FreeStream;
-use crate::aerodynamics::loads::{AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
-use crate::coupling::loads::correction::{CorrectionOperators, RESULTANT_ROWS};
-use crate::coupling::loads::cubic_loads::{CubicLoads, CubicScratch};
-use crate::coupling::model::actuator::{crossing_fraction, Contact, DeadZone};
-use crate::coupling::model::aeroelastic::ModalMount;
-use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
-use crate::structure::sparse::{SpdFactor, SymmetricMatrix};
-use nalgebra::DMatrix;
+use crate::coupling::model::aeroelastic::AeroelasticModel;
 use std::fmt;
-use std::sync::Arc;
 
 /// Newmark parameters γ_N, β_N (average acceleration).
 pub const GAMMA_N: f64 = 0.5;
@@ -138,4 +128,3 @@ pub(super) fn kinematics(dt: f64, u: f64, v: f64, a: f64, a_new: f64) -> (f64, f
         v + (1.0 - g) * dt * a + g * dt * a_new,
     )
 }
-

@@ -23,10 +23,12 @@ use crate::coupling::equilibrium::{
 use crate::coupling::loads::correction::{CorrectionError, CorrectionOperators, ModalCorrection};
 use crate::coupling::loads::cubic_loads::CubicLoads;
 use crate::coupling::loads::mach_stations::MachStations;
-use crate::coupling::marching::lti::LtiStepper;
-use crate::coupling::marching::newmark::{default_time_step, modal_time_step, NewmarkParams, State, StepError};
 use crate::coupling::marching::full_order::FullNewmark;
+use crate::coupling::marching::lti::LtiStepper;
 use crate::coupling::marching::modal::{LoadEvaluations, ModalNewmark};
+use crate::coupling::marching::newmark::{
+    default_time_step, modal_time_step, NewmarkParams, State, StepError,
+};
 use crate::coupling::model::aeroelastic::AeroelasticModel;
 use crate::coupling::model::modal_terms::ModalTerms;
 use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterLocation, FlutterParams};
