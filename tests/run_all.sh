@@ -37,10 +37,18 @@ join() {
     sed "s/^/  $name | /" "$logs/$name.log"
     if [ "$status" -ne 0 ]; then
         echo "FAILED: $name (log: $logs/$name.log)" >&2
-        for other in "${!lanes[@]}"; do kill "${lanes[$other]}" 2>/dev/null || true; done
         exit "$status"
     fi
 }
+
+# On any exit, stop the lanes still running (and what they started).
+stop_lanes() {
+    for pid in "${lanes[@]}"; do
+        pkill -TERM -P "$pid" 2>/dev/null || true
+        kill "$pid" 2>/dev/null || true
+    done
+}
+trap stop_lanes EXIT
 
 venv() {
     if [ ! -x .venv/bin/python ]; then
