@@ -62,9 +62,11 @@ lane fuzz-build bash fuzz/run_ci.sh --build-only
 
 stage "cargo test --workspace --release"
 cargo test --workspace --release
+# The FMU packager and the CLI, with the workspace's feature set (the test processes built
+# the library with it: nothing is compiled again here).
 stage "fmu-build, aerofin-cli"
-cargo run --release -p fmu-build
-cargo build --release -p aerofin-cli
+cargo build --release --workspace
+target/release/fmu-build
 join venv
 
 FMU=target/fmu/AeroelasticFin.fmu

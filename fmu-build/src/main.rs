@@ -10,7 +10,8 @@
 //! Co-Simulation FMU: the same library in `binaries/x86_64-linux/`, its model description
 //! from the same variable table.
 //!
-//! The full build runs `cargo build --release --lib -p aerofin` (the cdylib), generates
+//! The full build runs `cargo build --release --workspace --lib` (the cdylib, with the
+//! workspace's feature set, the one every build of it in the test command uses), generates
 //! `modelDescription.xml` and `documentation/index.html` from the library's variable table,
 //! and zips them with `binaries/linux64/AeroelasticFin.so` into
 //! `<target dir>/fmu/AeroelasticFin.fmu`.
@@ -51,9 +52,8 @@ fn build_library(root: &Path) -> Result<PathBuf, String> {
         .args([
             "build",
             "--release",
+            "--workspace",
             "--lib",
-            "-p",
-            "aerofin",
             "--message-format=json-render-diagnostics",
         ])
         .current_dir(root)

@@ -2,8 +2,10 @@
 //! `fmi2*` function with `dlsym`, and drives it exactly as a C host would.
 //!
 //! # How the library is found
-//! [`library`] runs `cargo build --release --lib -p aerofin --message-format=json` once per
-//! test process (cargo does not hold the build lock while tests run, and the release
+//! [`library`] runs `cargo build --release --workspace --lib --message-format=json` once per
+//! test process (the whole workspace, so that every build of the cdylib in the test command
+//! has one feature set: cargo names a cdylib without a hash, so two feature sets of it
+//! would overwrite each other and recompile it at every switch) (cargo does not hold the build lock while tests run, and the release
 //! profile has its own lock) with the same target directory as the running test (derived
 //! from the test executable's path, `<target>/<profile>/deps/<test>`), and takes the path of
 //! `libaerofin.so` from cargo's `compiler-artifact` message.
@@ -223,9 +225,8 @@ fn build() -> PathBuf {
     cmd.args([
         "build",
         "--release",
+        "--workspace",
         "--lib",
-        "-p",
-        "aerofin",
         "--message-format=json-render-diagnostics",
     ])
     .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -17,7 +17,7 @@ if ! command -v valgrind >/dev/null; then
     $sudo apt-get update -qq
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq valgrind >/dev/null
 fi
-cargo build --release --lib -p aerofin
+cargo build --release --workspace --lib
 mkdir -p target/memcheck
 cc -std=c99 -O1 -g -Wall -Wextra -Werror -o target/memcheck/harness tests/memcheck/harness.c -ldl
 guid=$(grep -o 'guid="[^"]*"' modelDescription/modelDescription.xml | head -1 | cut -d'"' -f2)
