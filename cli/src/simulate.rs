@@ -57,7 +57,8 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "TOL")]
     pub reduced_loads: Option<f64>,
     /// Time-history CSV file (time, x1..xN, tip deflections, twist, coefficients, hinge
-    /// moment), numbers in shortest round-trip form.
+    /// moment; for a spindle fin also fin_rotation [rad] and actuator_moment [N m]),
+    /// numbers in shortest round-trip form.
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
     /// Time histories and phase planes as PNG.
@@ -102,8 +103,8 @@ fn isclose(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
-/// Column names of the CSV.
-fn header(n: usize) -> Vec<String> {
+/// Column names of the CSV; a spindle fin adds its pitch θ and actuator moment.
+fn header(n: usize, spindle: bool) -> Vec<String> {
     let mut h = vec!["time".to_string()];
     h.extend((1..=n).map(|k| format!("x{k}")));
     h.extend(
@@ -122,10 +123,13 @@ fn header(n: usize) -> Vec<String> {
         ]
         .map(String::from),
     );
+    if spindle {
+        h.extend(["fin_rotation", "actuator_moment"].map(String::from));
+    }
     h
 }
 
-fn row(time: f64, o: &Outputs) -> Vec<f64> {
+fn row(time: f64, o: &Outputs, spindle: bool) -> Vec<f64> {
     let c = &o.coefficients;
     let mut r = vec![time];
     r.extend(&o.x);
@@ -142,6 +146,9 @@ fn row(time: f64, o: &Outputs) -> Vec<f64> {
         c.ch,
         o.hinge_moment,
     ]);
+    if spindle {
+        r.extend([o.fin_rotation, o.actuator_moment]);
+    }
     r
 }
 
@@ -223,7 +230,8 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
         ));
     }
     let n = sim.model().mode_count();
-    let mut csv = Csv::create("--out", &args.out, &header(n))?;
+    let spindle = sim.model().mount.is_some();
+    let mut csv = Csv::create("--out", &args.out, &header(n, spindle))?;
     let keep = args.plot.is_some();
     let mut samples = Vec::new();
     let record = |sim: &Simulation,
@@ -232,7 +240,7 @@ pub fn simulate(args: &SimulateArgs) -> Result<(), String> {
                   samples: &mut Vec<Sample>|
      -> Result<Outputs, String> {
         let o = sim.outputs();
-        csv.row(&row(t, &o))?;
+        csv.row(&row(t, &o, spindle))?;
         if keep {
             samples.push(Sample {
                 t,

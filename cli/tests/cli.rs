@@ -416,6 +416,107 @@ fn simulate_formulations_agree_for_a_small_disturbance() {
     }
 }
 
+/// `aerofin simulate` of a spindle fin (10 × 22, k_θ = 800 N·m/rad, g = 2 mrad) writes
+/// `fin_rotation` and `actuator_moment` after the clamped columns. In the modal formulation
+/// θ is Σ p_k x_k with the pitch participations p of `aerofin modes --json`, and in both
+/// formulations the actuator moment is −k_θ D(θ) of the dead zone D (no damping, δ = 0).
+/// The disturbance takes the fin through the gap into contact and back.
+#[test]
+fn simulate_spindle_writes_fin_rotation_and_actuator_moment() {
+    let s = Scratch::new("simulate-spindle");
+    let fin = s.path("spindle.json");
+    std::fs::write(
+        &fin,
+        r#"{"mesh": {"chordwise": 10, "spanwise": 22}, "hinge": {"x_root": 0.05},
+            "mount": {"kind": "spindle", "hinge_stiffness": 800.0, "freeplay": 0.002}}"#,
+    )
+    .unwrap();
+    let fin = fin.to_str().unwrap();
+    let modes = json(&["modes", "--fin", fin, "--json"]);
+    let p: Vec<f64> = modes["pitch_rad"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let (k_theta, g) = (800.0, 0.002);
+    let dead_zone = |e: f64| {
+        if e.abs() <= g {
+            0.0
+        } else {
+            e - g * e.signum()
+        }
+    };
+    for f in ["modal", "full-order"] {
+        let csv = s.path(&format!("{f}.csv"));
+        ok(&[
+            "simulate",
+            "--fin",
+            fin,
+            "--mach",
+            "2.51",
+            "--q",
+            "30000",
+            "--alpha",
+            "0",
+            "--duration",
+            "0.02",
+            "--dt",
+            "5e-5",
+            "--formulation",
+            f,
+            "--perturb-velocity",
+            "5",
+            "--out",
+            csv.to_str().unwrap(),
+        ]);
+        let (header, rows) = read_csv(&csv);
+        let n = header.len();
+        assert_eq!(header[n - 3], "hinge_moment", "{f}: {header:?}");
+        assert_eq!(
+            (header[n - 2].as_str(), header[n - 1].as_str()),
+            ("fin_rotation", "actuator_moment"),
+            "{f}"
+        );
+        let theta: Vec<f64> = rows.iter().map(|r| r[n - 2]).collect();
+        let largest = theta.iter().fold(0.0f64, |a, t| a.max(t.abs()));
+        assert!(largest > 1.5 * g, "{f}: max |theta| {largest} rad");
+        assert!(theta.iter().any(|t| t.abs() < g), "{f}: never in the gap");
+        for r in &rows {
+            let (t, m) = (r[n - 2], r[n - 1]);
+            let expected = -k_theta * dead_zone(t);
+            assert!(
+                (m - expected).abs() <= 1e-9 * k_theta * g,
+                "{f}: t = {}: M_act {m} vs {expected}",
+                r[0]
+            );
+            if f == "modal" {
+                let from_x: f64 = (0..p.len()).map(|k| p[k] * r[1 + k]).sum();
+                assert!((t - from_x).abs() <= 1e-12 * largest, "{t} vs {from_x}");
+            }
+        }
+    }
+    // A clamped fin keeps its columns.
+    let clamped = s.path("clamped.csv");
+    ok(&[
+        "simulate",
+        "--fin",
+        s.fin().to_str().unwrap(),
+        "--mach",
+        "2.51",
+        "--q",
+        "30000",
+        "--alpha",
+        "0",
+        "--duration",
+        "1e-3",
+        "--out",
+        clamped.to_str().unwrap(),
+    ]);
+    let (header, _) = read_csv(&clamped);
+    assert_eq!(header.last().map(String::as_str), Some("hinge_moment"));
+}
+
 #[test]
 fn flutter_json_csv_plot() {
     let s = Scratch::new("flutter");
