@@ -726,15 +726,8 @@ pub fn track(
 mod tests {
     use super::*;
     use crate::aerodynamics::loads::AeroSettings;
+    use crate::coupling::stability::linearisation::tests::small_model;
     use crate::geometry::Fin;
-
-    fn small_model(modes: usize) -> AeroelasticModel {
-        let mut def = *Fin::default().definition();
-        def.mesh.chordwise = 10;
-        def.mesh.spanwise = 22;
-        def.modes = modes;
-        AeroelasticModel::new(&Fin::new(def).unwrap(), AeroSettings::default()).unwrap()
-    }
 
     /// The soft (polyamide-like) fin of issue 11: E 3 GPa, ρ 1200 kg/m³, c_r 0.345 m, c_t
     /// 0.203 m, b 0.766 m, Λ 44.8°, t 3.25 mm, bevels 29.1/21.1 mm, 8 × 24, 6 modes;

@@ -356,13 +356,14 @@ fn modes_of(eigenvalues: &[Complex<f64>], n: usize) -> Vec<AeroelasticMode> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::aerodynamics::gas::free_stream::FlowCondition;
     use crate::aerodynamics::loads::AeroSettings;
     use crate::geometry::Fin;
 
-    fn small_model(modes: usize) -> AeroelasticModel {
+    /// The ATM fin on a 10 × 22 mesh with `modes` modes (also the flutter search's tests').
+    pub(in crate::coupling::stability) fn small_model(modes: usize) -> AeroelasticModel {
         let mut def = *Fin::default().definition();
         def.mesh.chordwise = 10;
         def.mesh.spanwise = 22;
