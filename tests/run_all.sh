@@ -9,9 +9,9 @@
 # under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
 #
 # Every artefact is built once. What does not need both cores runs beside what does: the
-# venv's packages download while the workspace builds; the fuzzer's toolchain and
-# instrumented build fill the cores the test binaries leave idle; after the workspace
-# tests, the FMU checks, the examples, memcheck and then the fuzz run go side by side. Each lane's output is kept in target/test-logs/ and printed when it ends; the
+# venv's packages download while the workspace builds; the fuzzer's toolchain, instrumented
+# build and 60 s run fill the cores the test binaries leave idle; after the workspace
+# tests, the FMU checks, the examples and memcheck go side by side. Each lane's output is kept in target/test-logs/ and printed when it ends; the
 # elapsed time of every stage is printed as it starts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -58,7 +58,8 @@ venv() {
         "dask[distributed]" pyarrow pytest control
 }
 lane venv venv
-lane fuzz-build bash fuzz/run_ci.sh --build-only
+# The fuzzer's instrumented build, then at once its 60 s run (one core).
+lane fuzz bash fuzz/run_ci.sh 60
 
 stage "cargo test --workspace --release"
 cargo test --workspace --release
@@ -83,10 +84,10 @@ fmu_checks() {
 }
 lane fmu-checks fmu_checks
 lane examples .venv/bin/python -m pytest -q tests/test_examples.py
-lane memcheck bash tests/memcheck/run.sh
-join fuzz-build
+# Three rounds: the first (the default mesh, the flutter outputs) and two of the repeated
+# one (the standalone command runs ten).
+lane memcheck bash tests/memcheck/run.sh 3
 join memcheck
-lane fuzz bash fuzz/run_ci.sh 60
 join fmu-checks
 join examples
 join fuzz

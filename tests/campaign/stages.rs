@@ -8,6 +8,9 @@
 //!    (`aerofin flutter`);
 //! 4. `simulate`: 20 steps of the default Δt from the equilibrium with ẋ₁(0) = 0.01 1/s
 //!    (`aerofin simulate --perturb-velocity 0.01`);
+//!
+//! (stages 3 and 4 take the lifting-surface correction `steady` built, bitwise the one they
+//! would build, so that a sample builds it once in the API and once in the FMU);
 //! 5. `fmu`: through the C ABI of the built library (`tests/common`): instantiate, the fin,
 //!    aerodynamic settings and flight condition as start values (angles in rad), initialise,
 //!    10 steps of 0.1 ms, then fmi2GetReal of every output and calculated parameter. Its
@@ -177,19 +180,30 @@ fn steady_stage(s: &Sample, model: &Arc<AeroelasticModel>) -> Staged<Simulation>
     }
 }
 
-fn flutter_stage(s: &Sample, model: &AeroelasticModel) -> Staged<FlutterResult> {
-    let correction =
-        match ModalCorrection::for_model(model, s.flight.mach, s.flight.static_temperature) {
-            Ok(c) => c,
-            Err(e) => return (outcome::correction(&e), None, e.to_string()),
-        };
+/// The flutter search with the correction at the sample's Mach number: the steady
+/// simulation's (`steady`, bitwise the one `ModalCorrection::for_model` builds), or built
+/// here when that simulation failed.
+fn flutter_stage(
+    s: &Sample,
+    model: &AeroelasticModel,
+    steady: Option<&Simulation>,
+) -> Staged<FlutterResult> {
+    let built = match steady {
+        Some(sim) => Ok(sim.correction().cloned()),
+        None => ModalCorrection::for_model(model, s.flight.mach, s.flight.static_temperature)
+            .map(|c| c.map(Arc::new)),
+    };
+    let correction = match built {
+        Ok(c) => c,
+        Err(e) => return (outcome::correction(&e), None, e.to_string()),
+    };
     let r = FlutterAnalysis::new(
         model,
         s.flight.mach,
         s.flight.alpha_deg.to_radians(),
         flutter_params(s),
     )
-    .with_correction(correction.as_ref())
+    .with_correction(correction.as_deref())
     .run();
     match r {
         Err(e) => (outcome::stability(&e), None, e.to_string()),
@@ -218,13 +232,15 @@ fn flutter_stage(s: &Sample, model: &AeroelasticModel) -> Staged<FlutterResult> 
     }
 }
 
-fn simulate_stage(s: &Sample, model: &Arc<AeroelasticModel>) -> Staged<()> {
+/// `aerofin simulate` from the steady simulation's set-up (`Simulation::restart`: the
+/// simulation `Simulation::with_model` starts, with the correction already built).
+fn simulate_stage(s: &Sample, steady: &Simulation) -> Staged<()> {
     let settings = SimulationSettings {
         initial_modal_velocity: SIMULATE_VELOCITY,
         perturb_mode: 1,
         ..settings(s)
     };
-    let mut sim = match Simulation::with_model(model.clone(), settings, inputs(s)) {
+    let mut sim = match steady.restart(settings, inputs(s)) {
         Ok(sim) => sim,
         Err(e) => return (outcome::simulation(&e), None, e.to_string()),
     };
@@ -484,12 +500,12 @@ pub fn run(sample: &Sample) -> Report {
     };
     note("steady", c_steady, &m);
     let flutter = match &model {
-        Some(model) => guarded(|| flutter_stage(sample, model)),
+        Some(model) => guarded(|| flutter_stage(sample, model, sim.as_ref())),
         None => skipped(),
     };
     note("flutter", flutter.0, &flutter.2);
     let (c_sim, _, m) = match (&model, &sim) {
-        (Some(model), Some(_)) => guarded(|| simulate_stage(sample, model)),
+        (Some(_), Some(steady)) => guarded(|| simulate_stage(sample, steady)),
         _ => skipped(),
     };
     note("simulate", c_sim, &m);

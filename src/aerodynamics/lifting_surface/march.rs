@@ -37,9 +37,27 @@ fn axpy(acc: &mut [C64], c: C64, x: &[C64]) {
     }
 }
 
+/// Shapes marched together in registers by [`march_3d`].
+const LANES: usize = 4;
+
+/// The shape count `m` rounded up to whole [`LANES`] (the split sources' stride).
+fn padded(m: usize) -> usize {
+    m.div_ceil(LANES) * LANES
+}
+
+/// Scratch length of [`march_3d`] for `boxes` boxes of `m` shapes.
+pub(crate) fn split_len(boxes: usize, m: usize) -> usize {
+    2 * boxes * padded(m)
+}
+
 /// 3-D march. `sources` holds the known sources (box-major, `m` per box) and zeros elsewhere;
 /// on return it holds the solved diaphragm and wake sources too, and `phi` the potential φ/U
-/// \[m\] at every box that has one. `acc` is scratch of length `m`.
+/// \[m\] at every box that has one. `split` is scratch of [`split_len`]: the sources' real
+/// and imaginary parts apart, [`LANES`] shapes at a time, so that the sum over the upstream
+/// boxes of [`LANES`] shapes stays in registers and is vectorised without shuffles; every
+/// shape's sum takes the same terms in the same order as a plain complex sum, so the
+/// digits are those of one. `acc` is scratch of length `m`.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn march_3d(
     grid: &BoxGrid,
     table: &InfluenceTable,
@@ -47,9 +65,20 @@ pub(crate) fn march_3d(
     m: usize,
     sources: &mut [C64],
     phi: &mut [C64],
+    split: &mut [f64],
     acc: &mut [C64],
 ) {
     let (rows, cols) = (grid.rows(), grid.cols());
+    let mp = padded(m);
+    let (src_re, src_im) = split[..2 * rows * cols * mp].split_at_mut(rows * cols * mp);
+    src_re.fill(0.0);
+    src_im.fill(0.0);
+    for b in 0..rows * cols {
+        for k in 0..m {
+            let s = sources[b * m + k];
+            (src_re[b * mp + k], src_im[b * mp + k]) = (s.re, s.im);
+        }
+    }
     let self_coefficient = table.row(0)[0];
     let inv_self = self_coefficient.inv();
     phi.fill(C64::new(0.0, 0.0));
@@ -60,26 +89,41 @@ pub(crate) fn march_3d(
             if !grid.classes()[b].has_potential() {
                 continue;
             }
-            acc.fill(C64::new(0.0, 0.0));
-            for l in 1..=i {
-                let ip = i - l;
-                let (slo, shi) = grid.row_span[ip];
-                let jlo = j.saturating_sub(l).max(slo);
-                let jhi = (j + l + 1).min(shi);
-                if jlo >= jhi {
-                    continue;
-                }
-                let crow = table.row(l);
-                let base = ip * cols;
-                for jp in jlo..jhi {
-                    let mut c = crow[j.abs_diff(jp)];
-                    let image = j + jp + 1;
-                    if image <= l {
-                        c += crow[image];
+            for chunk in (0..mp).step_by(LANES) {
+                let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
+                for l in 1..=i {
+                    let ip = i - l;
+                    let (slo, shi) = grid.row_span[ip];
+                    let jlo = j.saturating_sub(l).max(slo);
+                    let jhi = (j + l + 1).min(shi);
+                    if jlo >= jhi {
+                        continue;
                     }
-                    axpy(acc, c, &sources[(base + jp) * m..(base + jp + 1) * m]);
+                    let crow = table.row(l);
+                    let base = ip * cols;
+                    for jp in jlo..jhi {
+                        let mut c = crow[j.abs_diff(jp)];
+                        let image = j + jp + 1;
+                        if image <= l {
+                            c += crow[image];
+                        }
+                        let at = (base + jp) * mp + chunk;
+                        let xr: &[f64; LANES] = src_re[at..at + LANES].try_into().unwrap();
+                        let xi: &[f64; LANES] = src_im[at..at + LANES].try_into().unwrap();
+                        for q in 0..LANES {
+                            ar[q] += c.re * xr[q] - c.im * xi[q];
+                            ai[q] += c.re * xi[q] + c.im * xr[q];
+                        }
+                    }
+                }
+                for (q, a) in acc[chunk..m.min(chunk + LANES)].iter_mut().enumerate() {
+                    *a = C64::new(ar[q], ai[q]);
                 }
             }
+            let mut solved = |k: usize, s: C64| {
+                sources[b * m + k] = s;
+                (src_re[b * mp + k], src_im[b * mp + k]) = (s.re, s.im);
+            };
             match grid.source[b] {
                 Source::Known { .. } => {
                     for k in 0..m {
@@ -87,8 +131,8 @@ pub(crate) fn march_3d(
                     }
                 }
                 Source::Diaphragm => {
-                    for k in 0..m {
-                        sources[b * m + k] = -acc[k] * inv_self;
+                    for (k, a) in acc[..m].iter().enumerate() {
+                        solved(k, -a * inv_self);
                     }
                 }
                 Source::Wake { reference } => {
@@ -100,7 +144,7 @@ pub(crate) fn march_3d(
                     });
                     for k in 0..m {
                         let target = phase.map_or(C64::new(0.0, 0.0), |(r, e)| phi[r * m + k] * e);
-                        sources[b * m + k] = (target - acc[k]) * inv_self;
+                        solved(k, (target - acc[k]) * inv_self);
                         phi[b * m + k] = target;
                     }
                 }

@@ -81,6 +81,12 @@ impl MachStations {
         self.origin
     }
 
+    /// The static temperature the stations were built for \[K\] (None: the standard
+    /// atmosphere).
+    pub fn static_temperature(&self) -> Option<f64> {
+        self.static_temperature
+    }
+
     /// The lag roots γ_l shared by every station.
     pub fn lag_roots(&self) -> &[f64] {
         &self.roots

@@ -476,6 +476,33 @@ impl Simulation {
         settings: SimulationSettings,
         inputs: Inputs,
     ) -> Result<Self, SimulationError> {
+        Self::start(model, settings, inputs, None)
+    }
+
+    /// A new simulation of this one's model with other `settings` and `inputs`, the one
+    /// [`Simulation::with_model`] starts, bitwise. The lifting-surface correction's Mach
+    /// stations built so far are reused when they are anchored at the new Mach number and
+    /// static temperature (a second simulation of the same fin at the same flight
+    /// condition then does not build the correction again); otherwise they are built anew.
+    pub fn restart(
+        &self,
+        settings: SimulationSettings,
+        inputs: Inputs,
+    ) -> Result<Self, SimulationError> {
+        let stations = self.stations.as_ref().filter(|t| {
+            t.origin() == inputs.mach && t.static_temperature() == settings.static_temperature
+        });
+        Self::start(self.model.clone(), settings, inputs, stations.cloned())
+    }
+
+    /// [`Simulation::with_model`], with the Mach stations `stations` (anchored at
+    /// `inputs.mach` and the settings' static temperature) when they are already built.
+    fn start(
+        model: Arc<AeroelasticModel>,
+        settings: SimulationSettings,
+        inputs: Inputs,
+        stations: Option<MachStations>,
+    ) -> Result<Self, SimulationError> {
         let n = model.mode_count();
         validate(&settings, n)?;
         let fs = free_stream(&settings, inputs)?;
@@ -494,8 +521,11 @@ impl Simulation {
         };
         let eq_params = EquilibriumParams::default();
         let zeros = vec![0.0; n];
-        let mut stations = MachStations::new(&model, inputs.mach, settings.static_temperature)
-            .map_err(SimulationError::Correction)?;
+        let mut stations = match stations {
+            Some(t) => Some(t),
+            None => MachStations::new(&model, inputs.mach, settings.static_temperature)
+                .map_err(SimulationError::Correction)?,
+        };
         let correction = stations
             .as_mut()
             .map(|t| t.at(&model, inputs.mach))
