@@ -6,8 +6,9 @@
 //! definition errors naming their cause) and defects (numerical failures, non-finite values,
 //! panics, FMU/API mismatches). The tests fail on any defect, naming its seed.
 //!
-//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 39 s on this
-//!   2-core machine alone, 127 s with the regression sample beside it on a loaded machine;
+//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 105 s on this
+//!   2-core machine alone (the regression sample alone 127 s; the binary in the test
+//!   command, beside the fuzz run, 269 s);
 //!   `AEROFIN_CAMPAIGN_SAMPLES`, `AEROFIN_CAMPAIGN_SEED` and `AEROFIN_CAMPAIGN_THREADS`
 //!   override the count, the first seed and the worker threads.
 //! * `long_campaign` (ignored): [`LONG_SAMPLES`] samples from another first seed, run once

@@ -17,7 +17,11 @@
 //!
 //! (Pines, Dugundji & Neuringer 1955; Donato & Huhn 1968; NASTRAN CAERO3). All shapes are
 //! marched at once: sources and potentials are stored box-major with the m shapes contiguous,
-//! so every coefficient multiplies one contiguous vector of m complex numbers.
+//! and the 3-D march sums four shapes at a time over the upstream boxes in registers, from a
+//! copy of the sources with the real and imaginary parts apart (the shapes' sums are the
+//! plain complex sums, term for term: the same digits; the correction build of the ATM fin
+//! takes 0.75× the time of the interleaved sums, `cargo bench --bench coupling --
+//! "cpu/flutter/lifting-surface correction"`).
 //!
 //! The strip counterpart ([`march_strip`]) uses, on the same boxes and the same sources, the
 //! 1-D kernel P(ℓ) of first-order piston theory along each column.
