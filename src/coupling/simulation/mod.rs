@@ -1078,3 +1078,44 @@ fn free_stream(
     })
     .map_err(SimulationError::Flow)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `restart` gives the simulation `with_model` starts, bit for bit, sharing the
+    /// correction at the same Mach number and building its own at another.
+    #[test]
+    fn restart_is_with_model() {
+        let mut def = *Fin::default().definition();
+        def.mesh.chordwise = 10;
+        def.mesh.spanwise = 22;
+        def.modes = 4;
+        let fin = Fin::new(def).unwrap();
+        let first = Simulation::new(
+            &fin,
+            SimulationSettings::default(),
+            Inputs::new(2.51, 60e3, 0.01),
+        )
+        .unwrap();
+        let settings = SimulationSettings {
+            initial_modal_velocity: 0.05,
+            perturb_mode: 2,
+            ..SimulationSettings::default()
+        };
+        for mach in [2.51, 2.8] {
+            let inputs = Inputs::new(mach, 60e3, 0.01);
+            let mut restarted = first.restart(settings, inputs).unwrap();
+            let mut fresh =
+                Simulation::with_model(first.model().clone(), settings, inputs).unwrap();
+            let shared = Arc::ptr_eq(restarted.correction().unwrap(), first.correction().unwrap());
+            assert_eq!(shared, mach == 2.51, "M {mach}: correction shared {shared}");
+            for _ in 0..5 {
+                restarted.advance(1e-3).unwrap();
+                fresh.advance(1e-3).unwrap();
+            }
+            assert_eq!(restarted.outputs(), fresh.outputs(), "M {mach}");
+            assert_eq!(restarted.state.v, fresh.state.v, "M {mach}");
+        }
+    }
+}
