@@ -17,11 +17,7 @@
 //!
 //! (Pines, Dugundji & Neuringer 1955; Donato & Huhn 1968; NASTRAN CAERO3). All shapes are
 //! marched at once: sources and potentials are stored box-major with the m shapes contiguous,
-//! and the 3-D march sums four shapes at a time over the upstream boxes in registers, from a
-//! copy of the sources with the real and imaginary parts apart (the shapes' sums are the
-//! plain complex sums, term for term: the same digits; the correction build of the ATM fin
-//! takes 0.75× the time of the interleaved sums, `cargo bench --bench coupling --
-//! "cpu/flutter/lifting-surface correction"`).
+//! so every coefficient multiplies one contiguous vector of m complex numbers.
 //!
 //! The strip counterpart ([`march_strip`]) uses, on the same boxes and the same sources, the
 //! 1-D kernel P(ℓ) of first-order piston theory along each column.
@@ -41,27 +37,9 @@ fn axpy(acc: &mut [C64], c: C64, x: &[C64]) {
     }
 }
 
-/// Shapes marched together in registers by [`march_3d`].
-const LANES: usize = 4;
-
-/// The shape count `m` rounded up to whole [`LANES`] (the split sources' stride).
-fn padded(m: usize) -> usize {
-    m.div_ceil(LANES) * LANES
-}
-
-/// Scratch length of [`march_3d`] for `boxes` boxes of `m` shapes.
-pub(crate) fn split_len(boxes: usize, m: usize) -> usize {
-    2 * boxes * padded(m)
-}
-
 /// 3-D march. `sources` holds the known sources (box-major, `m` per box) and zeros elsewhere;
 /// on return it holds the solved diaphragm and wake sources too, and `phi` the potential φ/U
-/// \[m\] at every box that has one. `split` is scratch of [`split_len`]: the sources' real
-/// and imaginary parts apart, [`LANES`] shapes at a time, so that the sum over the upstream
-/// boxes of [`LANES`] shapes stays in registers and is vectorised without shuffles; every
-/// shape's sum takes the same terms in the same order as a plain complex sum, so the
-/// digits are those of one. `acc` is scratch of length `m`.
-#[allow(clippy::too_many_arguments)]
+/// \[m\] at every box that has one. `acc` is scratch of length `m`.
 pub(crate) fn march_3d(
     grid: &BoxGrid,
     table: &InfluenceTable,
@@ -69,20 +47,9 @@ pub(crate) fn march_3d(
     m: usize,
     sources: &mut [C64],
     phi: &mut [C64],
-    split: &mut [f64],
     acc: &mut [C64],
 ) {
     let (rows, cols) = (grid.rows(), grid.cols());
-    let mp = padded(m);
-    let (src_re, src_im) = split[..2 * rows * cols * mp].split_at_mut(rows * cols * mp);
-    src_re.fill(0.0);
-    src_im.fill(0.0);
-    for b in 0..rows * cols {
-        for k in 0..m {
-            let s = sources[b * m + k];
-            (src_re[b * mp + k], src_im[b * mp + k]) = (s.re, s.im);
-        }
-    }
     let self_coefficient = table.row(0)[0];
     let inv_self = self_coefficient.inv();
     phi.fill(C64::new(0.0, 0.0));
@@ -93,41 +60,26 @@ pub(crate) fn march_3d(
             if !grid.classes()[b].has_potential() {
                 continue;
             }
-            for chunk in (0..mp).step_by(LANES) {
-                let (mut ar, mut ai) = ([0.0; LANES], [0.0; LANES]);
-                for l in 1..=i {
-                    let ip = i - l;
-                    let (slo, shi) = grid.row_span[ip];
-                    let jlo = j.saturating_sub(l).max(slo);
-                    let jhi = (j + l + 1).min(shi);
-                    if jlo >= jhi {
-                        continue;
-                    }
-                    let crow = table.row(l);
-                    let base = ip * cols;
-                    for jp in jlo..jhi {
-                        let mut c = crow[j.abs_diff(jp)];
-                        let image = j + jp + 1;
-                        if image <= l {
-                            c += crow[image];
-                        }
-                        let at = (base + jp) * mp + chunk;
-                        let xr: &[f64; LANES] = src_re[at..at + LANES].try_into().unwrap();
-                        let xi: &[f64; LANES] = src_im[at..at + LANES].try_into().unwrap();
-                        for q in 0..LANES {
-                            ar[q] += c.re * xr[q] - c.im * xi[q];
-                            ai[q] += c.re * xi[q] + c.im * xr[q];
-                        }
-                    }
+            acc.fill(C64::new(0.0, 0.0));
+            for l in 1..=i {
+                let ip = i - l;
+                let (slo, shi) = grid.row_span[ip];
+                let jlo = j.saturating_sub(l).max(slo);
+                let jhi = (j + l + 1).min(shi);
+                if jlo >= jhi {
+                    continue;
                 }
-                for (q, a) in acc[chunk..m.min(chunk + LANES)].iter_mut().enumerate() {
-                    *a = C64::new(ar[q], ai[q]);
+                let crow = table.row(l);
+                let base = ip * cols;
+                for jp in jlo..jhi {
+                    let mut c = crow[j.abs_diff(jp)];
+                    let image = j + jp + 1;
+                    if image <= l {
+                        c += crow[image];
+                    }
+                    axpy(acc, c, &sources[(base + jp) * m..(base + jp + 1) * m]);
                 }
             }
-            let mut solved = |k: usize, s: C64| {
-                sources[b * m + k] = s;
-                (src_re[b * mp + k], src_im[b * mp + k]) = (s.re, s.im);
-            };
             match grid.source[b] {
                 Source::Known { .. } => {
                     for k in 0..m {
@@ -135,8 +87,8 @@ pub(crate) fn march_3d(
                     }
                 }
                 Source::Diaphragm => {
-                    for (k, a) in acc[..m].iter().enumerate() {
-                        solved(k, -a * inv_self);
+                    for k in 0..m {
+                        sources[b * m + k] = -acc[k] * inv_self;
                     }
                 }
                 Source::Wake { reference } => {
@@ -148,7 +100,7 @@ pub(crate) fn march_3d(
                     });
                     for k in 0..m {
                         let target = phase.map_or(C64::new(0.0, 0.0), |(r, e)| phi[r * m + k] * e);
-                        solved(k, (target - acc[k]) * inv_self);
+                        sources[b * m + k] = (target - acc[k]) * inv_self;
                         phi[b * m + k] = target;
                     }
                 }

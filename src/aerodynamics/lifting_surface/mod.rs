@@ -371,8 +371,6 @@ struct Level {
     phi: Vec<C64>,
     strip_sources: Vec<C64>,
     strip_phi: Vec<C64>,
-    /// The 3-D march's scratch ([`march::march_3d`]).
-    split: Vec<f64>,
 }
 
 impl Level {
@@ -412,7 +410,6 @@ impl Level {
             phi: vec![zero; n],
             strip_sources: vec![zero; n],
             strip_phi: vec![zero; n],
-            split: vec![0.0; march::split_len(grid.rows() * grid.cols(), m)],
         })
     }
 
@@ -446,7 +443,6 @@ impl Level {
             m,
             &mut self.sources,
             &mut self.phi,
-            &mut self.split,
             scratch,
         );
         march::march_strip(
