@@ -6,7 +6,7 @@
 //! definition errors naming their cause) and defects (numerical failures, non-finite values,
 //! panics, FMU/API mismatches). The tests fail on any defect, naming its seed.
 //!
-//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 105 s on this
+//! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 78 s on this
 //!   2-core machine alone (the regression sample alone 127 s; the binary in the test
 //!   command, beside the fuzz run, 212 s);
 //!   `AEROFIN_CAMPAIGN_SAMPLES`, `AEROFIN_CAMPAIGN_SEED` and `AEROFIN_CAMPAIGN_THREADS`
