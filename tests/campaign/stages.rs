@@ -8,15 +8,15 @@
 //!    (`aerofin flutter`);
 //! 4. `simulate`: 20 steps of the default Δt from the equilibrium with ẋ₁(0) = 0.01 1/s
 //!    (`aerofin simulate --perturb-velocity 0.01`);
-//!
-//! (stages 3 and 4 take the lifting-surface correction `steady` built, bitwise the one they
-//! would build, so that a sample builds it once in the API and once in the FMU);
 //! 5. `fmu`: through the C ABI of the built library (`tests/common`): instantiate, the fin,
 //!    aerodynamic settings and flight condition as start values (angles in rad), initialise,
 //!    10 steps of 0.1 ms, then fmi2GetReal of every output and calculated parameter. Its
 //!    twin in the Rust API is the `steady` simulation advanced the same way and the
 //!    `flutter` result: the FMU must fail exactly where the twin fails (then the stage
 //!    takes the twin's class) and otherwise give the twin's numbers bitwise.
+//!
+//! Stages 3 and 4 take the lifting-surface correction that `steady` built (bitwise the one
+//! they would build), so a sample builds it once in the API and once in the FMU.
 //!
 //! Every stage runs under `catch_unwind`; a panic is a defect.
 

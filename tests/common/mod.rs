@@ -3,12 +3,13 @@
 //!
 //! # How the library is found
 //! [`library`] runs `cargo build --release --workspace --lib --message-format=json` once per
-//! test process (the whole workspace, so that every build of the cdylib in the test command
-//! has one feature set: cargo names a cdylib without a hash, so two feature sets of it
-//! would overwrite each other and recompile it at every switch) (cargo does not hold the build lock while tests run, and the release
-//! profile has its own lock) with the same target directory as the running test (derived
-//! from the test executable's path, `<target>/<profile>/deps/<test>`), and takes the path of
-//! `libaerofin.so` from cargo's `compiler-artifact` message.
+//! test process (cargo does not hold the build lock while tests run, and the release
+//! profile has its own lock). It builds the whole workspace so that every build of the
+//! cdylib in the test command has one feature set: cargo names a cdylib without a hash, so
+//! two feature sets would overwrite each other and recompile it at every switch. It uses
+//! the same target directory as the running test (derived from the test executable's path,
+//! `<target>/<profile>/deps/<test>`) and takes the path of `libaerofin.so` from cargo's
+//! `compiler-artifact` message.
 //!
 //! # The logger callback
 //! `fmi2CallbackLogger` is C-variadic: `logger(env, instanceName, status, category, message,

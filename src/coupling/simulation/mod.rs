@@ -1082,18 +1082,14 @@ fn free_stream(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::coupling::stability::linearisation::tests::small_model;
 
     /// `restart` gives the simulation `with_model` starts, bit for bit, sharing the
     /// correction at the same Mach number and building its own at another.
     #[test]
     fn restart_is_with_model() {
-        let mut def = *Fin::default().definition();
-        def.mesh.chordwise = 10;
-        def.mesh.spanwise = 22;
-        def.modes = 4;
-        let fin = Fin::new(def).unwrap();
-        let first = Simulation::new(
-            &fin,
+        let first = Simulation::with_model(
+            Arc::new(small_model(4)),
             SimulationSettings::default(),
             Inputs::new(2.51, 60e3, 0.01),
         )

@@ -238,20 +238,16 @@ pub fn output_values(sim: &Simulation) -> Result<[f64; 8], DerivativeError> {
 mod tests {
     use super::*;
     use crate::coupling::simulation::{Inputs, SimulationSettings};
-    use crate::geometry::Fin;
+    use crate::coupling::stability::linearisation::tests::small_model;
 
     /// The derivatives' model of the outputs is the simulation's (values equal to 1e-12 at
     /// a state a few steps on, with the correction's lag states), and its α column equals a
     /// central difference of the simulation's outputs (step 1e-7 rad, the state held).
     #[test]
     fn values_are_the_simulations_and_alpha_column_against_central_differences() {
-        let mut def = *Fin::default().definition();
-        def.mesh.chordwise = 10;
-        def.mesh.spanwise = 22;
-        def.modes = 4;
-        let fin = Fin::new(def).unwrap();
         let inputs = Inputs::new(2.51, 60e3, 1f64.to_radians());
-        let mut sim = Simulation::new(&fin, SimulationSettings::default(), inputs).unwrap();
+        let model = std::sync::Arc::new(small_model(4));
+        let mut sim = Simulation::with_model(model, SimulationSettings::default(), inputs).unwrap();
         sim.set_inputs(Inputs::new(2.51, 60e3, 1.5f64.to_radians()))
             .unwrap();
         for _ in 0..3 {

@@ -356,14 +356,15 @@ fn modes_of(eigenvalues: &[Complex<f64>], n: usize) -> Vec<AeroelasticMode> {
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+pub(in crate::coupling) mod tests {
     use super::*;
     use crate::aerodynamics::gas::free_stream::FlowCondition;
     use crate::aerodynamics::loads::AeroSettings;
     use crate::geometry::Fin;
 
-    /// The ATM fin on a 10 × 22 mesh with `modes` modes (also the flutter search's tests').
-    pub(in crate::coupling::stability) fn small_model(modes: usize) -> AeroelasticModel {
+    /// The ATM fin on a 10 × 22 mesh with `modes` modes (also the flutter search's and the
+    /// simulation's tests').
+    pub(in crate::coupling) fn small_model(modes: usize) -> AeroelasticModel {
         let mut def = *Fin::default().definition();
         def.mesh.chordwise = 10;
         def.mesh.spanwise = 22;
