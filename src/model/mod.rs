@@ -76,7 +76,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 /// Format version of the model's part of a serialised FMU state.
-const STATE_VERSION: u8 = 4;
+const STATE_VERSION: u8 = 5;
 
 /// Tip deflection, in multiples of `section.thickness`, beyond which the linear
 /// (small-deflection) plate model is considered outside its validity; crossing it is logged
@@ -704,8 +704,10 @@ impl CoSimModel for FinModel {
     /// twist, x[k], fin rotation) have none. q_flutter and flutter_frequency are the flutter
     /// tracker's first-order expansion in Mach and alpha ([`crate::coupling::stability::flutter_tracking`]):
     /// their derivatives are its sensitivities, and flutter_margin = 1 - q/q_flutter's follow;
-    /// the ZW margin, the smallest damping ratio and the limit cycle are held within their
-    /// recompute tolerances (Mach 0.01, alpha 0.5 deg, q 1 %): zero.
+    /// the ZW margin and the smallest damping ratio are the first-order expansion about
+    /// their last linearisation ([`crate::coupling::simulation::flutter_outputs`]): their
+    /// derivatives are its sensitivities in Mach, q and alpha; the limit cycle is held
+    /// within the same ranges: zero.
     fn directional_derivative(
         &mut self,
         unknowns: &[ValueReference],
@@ -732,6 +734,16 @@ impl CoSimModel for FinModel {
             (f.q_flutter, g)
         } else {
             (0.0, [0.0; 4])
+        };
+        let stability = [vr::ZW_FLUTTER_MARGIN, vr::MIN_DAMPING_RATIO];
+        let s = if unknowns.iter().any(|u| stability.contains(u)) {
+            self.flutter_outputs()?;
+            self.sim
+                .as_ref()
+                .and_then(|sim| sim.stability_point())
+                .map_or([0.0; 6], |p| p.gradient)
+        } else {
+            [0.0; 6]
         };
         let q = self.inputs().q;
         let margin = if q_f > 0.0 {
@@ -768,6 +780,8 @@ impl CoSimModel for FinModel {
                 vr::FLUTTER_MARGIN => margin,
                 vr::Q_FLUTTER => [g[0], 0.0, g[1], 0.0],
                 vr::FLUTTER_FREQUENCY => [g[2], 0.0, g[3], 0.0],
+                vr::ZW_FLUTTER_MARGIN => [s[0], s[1], s[2], 0.0],
+                vr::MIN_DAMPING_RATIO => [s[3], s[4], s[5], 0.0],
                 _ => [0.0; 4],
             };
             let mut sum = 0.0;

@@ -1,18 +1,35 @@
 //! The flutter outputs of a [`Simulation`] at its current inputs: the flutter point
 //! followed through the flight ([`crate::coupling::stability::flutter_tracking`]), its
-//! sensitivities, the Zimmerman–Weissenburger margin and the smallest damping ratio of a
-//! linearisation at the current inputs, and the free-play limit cycle.
+//! sensitivities, the Zimmerman–Weissenburger margin and the smallest damping ratio, and
+//! the free-play limit cycle.
+//!
+//! The ZW margin F and the smallest damping ratio ζ_min come from a linearisation at the
+//! inputs u_s = (M, q, α) of a [`StabilityPoint`] (physics.md §7). Between such points
+//! they are its first-order expansion, F(u) ≈ F(u_s) + ∇F·(u − u_s) (likewise ζ_min), the
+//! gradient by one-sided differences (M + [`MACH_STEP`], q (1 + [`Q_STEP`]),
+//! α + [`ALPHA_STEP_RAD`]; three more linearisations, from the point's equilibrium): the
+//! outputs are continuous in the inputs, and a new point is linearised once the inputs have
+//! moved beyond [`TRACK_MACH`], [`TRACK_ALPHA_RAD`] or [`STABILITY_Q_RANGE`] of q from it
+//! (the ranges of the flutter point's tracking). The expansion's error is second order in
+//! that move; its size against a fresh linearisation is measured in `tests/flight.rs`.
+//! Where one point hands over to the next the outputs step by that second-order error (the
+//! held values of a linearisation stepped by the first-order change). The
+//! actuator command δ is taken at the point (a spindle's equilibrium moves with it; without
+//! free-play the margin barely does), and so is the limit cycle.
 
-use super::{close_inputs, FlutterOutputs, Simulation, SimulationError, FLUTTER_Q_MAX};
+use super::{free_stream, FlutterOutputs, Inputs, Simulation, SimulationError, FLUTTER_Q_MAX};
 use crate::aerodynamics::gas::free_stream::highest_dynamic_pressure;
 use crate::coupling::equilibrium::EquilibriumParams;
 use crate::coupling::loads::correction::ModalCorrection;
+use crate::coupling::model::modal_terms::ModalTerms;
 use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
 use crate::coupling::stability::flutter_tracking::{
-    FlutterEstimate, FlutterTracker, TrackingContext,
+    FlutterEstimate, FlutterTracker, TrackingContext, ALPHA_STEP_RAD, MACH_STEP, TRACK_ALPHA_RAD,
+    TRACK_MACH,
 };
 use crate::coupling::stability::lco::{largest_stable, LcoParams, LcoSolver};
 use crate::coupling::stability::linearisation::{linearise, StabilityError};
+use crate::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger;
 use std::sync::Arc;
 
 impl Simulation {
@@ -133,46 +150,20 @@ impl Simulation {
     }
 
     /// Flutter outputs at the current inputs: the flutter point followed through the
-    /// flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin, damping and limit cycle from a
-    /// linearisation at the current inputs, redone when they move beyond the recompute
-    /// tolerances.
+    /// flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin and the
+    /// smallest damping ratio as the first-order expansion about their last linearisation
+    /// ([`StabilityPoint`]), and the limit cycle of that linearisation's inputs.
     pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
         let point = self.flutter_point()?;
-        // ZW margin and damping at the current q from a linearisation here, reused while the
-        // inputs stay within the recompute tolerances.
-        let (zw_margin, min_damping_ratio, lco_amplitude) = match self.stability {
-            Some((at, zw, damping, lco)) if close_inputs(self.inputs, at) => (zw, damping, lco),
+        let stability = match self.stability {
+            Some(p) if p.covers(self.inputs) => p,
             _ => {
-                // From the undeformed fin, so the result is a function of the inputs
-                // alone, whatever the state or the history of reads.
-                let ops = self.operators();
-                let lin = linearise(
-                    &self.model,
-                    &self.fs,
-                    self.terms(ops.as_ref()),
-                    &vec![0.0; self.model.mode_count()],
-                    self.settings.structural_damping,
-                    EquilibriumParams::default(),
-                )
-                .map_err(SimulationError::Equilibrium)?;
-                let modes = lin.modes().map_err(SimulationError::Stability)?;
-                let damping = modes
-                    .iter()
-                    .map(|m| m.damping_ratio)
-                    .fold(f64::INFINITY, f64::min);
-                let zw = if modes.len() >= 2 {
-                    crate::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger(
-                        modes[0].eigenvalue,
-                        modes[1].eigenvalue,
-                    )
-                } else {
-                    1.0
-                };
-                let lco = self.lco_amplitude()?;
-                self.stability = Some((self.inputs, zw, damping, lco));
-                (zw, damping, lco)
+                let p = self.new_stability_point()?;
+                self.stability = Some(p);
+                p
             }
         };
+        let (zw_margin, min_damping_ratio) = stability.estimate(self.inputs);
         Ok(FlutterOutputs {
             margin: point.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
             q_flutter: point.q_flutter.unwrap_or(0.0),
@@ -180,7 +171,111 @@ impl Simulation {
             frequency_hz: point.frequency_hz,
             zw_margin,
             min_damping_ratio,
-            lco_amplitude,
+            lco_amplitude: stability.lco,
+        })
+    }
+
+    /// The ZW margin and the smallest damping ratio of the linearisation at `inputs` from
+    /// the start `x0`, with its equilibrium: the correction at their Mach number (from the
+    /// stations when it is not the current one).
+    fn stability_at(
+        &mut self,
+        inputs: Inputs,
+        x0: &[f64],
+    ) -> Result<(f64, f64, Vec<f64>), SimulationError> {
+        let fs = free_stream(&self.settings, inputs)?;
+        let correction = match (&mut self.stations, &self.correction) {
+            (_, Some(c)) if c.mach == inputs.mach => Some(c.clone()),
+            (Some(t), _) => Some(
+                t.at(&self.model, inputs.mach)
+                    .map_err(SimulationError::Correction)?,
+            ),
+            (None, _) => None,
+        };
+        let ops = correction.map(|c| c.operators(&fs));
+        let lin = linearise(
+            &self.model,
+            &fs,
+            ModalTerms {
+                correction: ops.as_ref(),
+                delta: inputs.delta,
+                actuator_stiffness: None,
+            },
+            x0,
+            self.settings.structural_damping,
+            EquilibriumParams::default(),
+        )
+        .map_err(SimulationError::Equilibrium)?;
+        let modes = lin.modes().map_err(SimulationError::Stability)?;
+        let damping = modes
+            .iter()
+            .map(|m| m.damping_ratio)
+            .fold(f64::INFINITY, f64::min);
+        let zw = if modes.len() >= 2 {
+            zimmerman_weissenburger(modes[0].eigenvalue, modes[1].eigenvalue)
+        } else {
+            1.0
+        };
+        Ok((zw, damping, lin.equilibrium.x))
+    }
+
+    /// The ZW margin and the smallest damping ratio of a linearisation at the current inputs
+    /// from the undeformed fin: what the expanded outputs of
+    /// [`Simulation::flutter_outputs`] stand in for.
+    pub fn linearised_stability(&mut self) -> Result<(f64, f64), SimulationError> {
+        let zero = vec![0.0; self.model.mode_count()];
+        let (zw, damping, _) = self.stability_at(self.inputs, &zero)?;
+        Ok((zw, damping))
+    }
+
+    /// The linearisation the stability outputs are expanded about (None before the first
+    /// read of [`Simulation::flutter_outputs`]).
+    pub fn stability_point(&self) -> Option<StabilityPoint> {
+        self.stability
+    }
+
+    /// A new [`StabilityPoint`] at the current inputs: the linearisation there from the
+    /// undeformed fin (so that its values are a function of the inputs alone, whatever the
+    /// state or the history of reads), its sensitivities by one-sided differences from its
+    /// equilibrium, and the limit cycle.
+    fn new_stability_point(&mut self) -> Result<StabilityPoint, SimulationError> {
+        let at = self.inputs;
+        let zero = vec![0.0; self.model.mode_count()];
+        let (zw, damping, x_e) = self.stability_at(at, &zero)?;
+        // the input moved by ±h (forward first; backward where forward leaves the method's
+        // envelope or the atmosphere; a sensitivity neither reaches stays 0)
+        let moved = |k: usize, h: f64| match k {
+            0 => Inputs {
+                mach: at.mach + h,
+                ..at
+            },
+            1 => Inputs { q: at.q + h, ..at },
+            _ => Inputs {
+                alpha: at.alpha + h,
+                ..at
+            },
+        };
+        let mut gradient = [0.0; 6];
+        for (k, h) in [MACH_STEP, Q_STEP * at.q, ALPHA_STEP_RAD]
+            .into_iter()
+            .enumerate()
+        {
+            // (still air: no q step)
+            for h in [h, -h].into_iter().filter(|&h| h != 0.0) {
+                if let Ok((zw_k, damping_k, _)) = self.stability_at(moved(k, h), &x_e) {
+                    gradient[k] = (zw_k - zw) / h;
+                    gradient[3 + k] = (damping_k - damping) / h;
+                    break;
+                }
+            }
+        }
+        let lco = self.lco_amplitude()?;
+        Ok(StabilityPoint {
+            at,
+            zw,
+            damping,
+            lco,
+            gradient,
         })
     }
 
@@ -217,5 +312,51 @@ impl Simulation {
             .cycles_at(self.inputs.q)
             .map_err(SimulationError::Lco)?;
         Ok(largest_stable(&cycles))
+    }
+}
+
+/// Relative step of q for the stability outputs' q sensitivity.
+pub const Q_STEP: f64 = 1e-3;
+/// Relative change of q from a [`StabilityPoint`] beyond which a new one is linearised.
+pub const STABILITY_Q_RANGE: f64 = 0.02;
+
+/// The ZW margin and the smallest damping ratio of a linearisation at the inputs `at`, with
+/// their sensitivities (module docs), and the free-play limit cycle there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StabilityPoint {
+    pub at: Inputs,
+    pub zw: f64,
+    pub damping: f64,
+    /// Free-play limit-cycle amplitude at `at` \[rad\].
+    pub lco: f64,
+    /// ∂F/∂M, ∂F/∂q \[1/Pa\], ∂F/∂α \[1/rad\], then the same of ζ_min.
+    pub gradient: [f64; 6],
+}
+
+impl StabilityPoint {
+    /// The distance of `inputs` from the point in units of its range (the largest of
+    /// |ΔM|/[`TRACK_MACH`], |Δα|/[`TRACK_ALPHA_RAD`], |Δq|/([`STABILITY_Q_RANGE`] q)).
+    fn distance(&self, inputs: Inputs) -> f64 {
+        let q_range = STABILITY_Q_RANGE * self.at.q.abs().max(1e3);
+        ((inputs.mach - self.at.mach).abs() / TRACK_MACH)
+            .max((inputs.alpha - self.at.alpha).abs() / TRACK_ALPHA_RAD)
+            .max((inputs.q - self.at.q).abs() / q_range)
+    }
+
+    /// Whether the expansion about this point serves `inputs` (module docs).
+    pub fn covers(&self, inputs: Inputs) -> bool {
+        self.distance(inputs) <= 1.0
+    }
+
+    /// (ZW margin, smallest damping ratio) at `inputs`: the first-order expansion.
+    pub fn estimate(&self, inputs: Inputs) -> (f64, f64) {
+        let d = [
+            inputs.mach - self.at.mach,
+            inputs.q - self.at.q,
+            inputs.alpha - self.at.alpha,
+        ];
+        let g = &self.gradient;
+        let dot = |o: usize| g[o] * d[0] + g[o + 1] * d[1] + g[o + 2] * d[2];
+        (self.zw + dot(0), self.damping + dot(3))
     }
 }

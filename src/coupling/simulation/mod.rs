@@ -5,12 +5,13 @@
 //! the state of the chosen formulation and its stepper. [`Simulation::advance`] sub-steps
 //! the formulation at the internal Δt over a communication interval and is transactional:
 //! on error the simulation is exactly as before the call. The flutter point follows the
-//! flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin, the smallest damping ratio and the
-//! limit cycle come from a linearisation at the current inputs, recomputed only when those
-//! move by more than [`FLUTTER_MACH_TOLERANCE`] / [`FLUTTER_ALPHA_TOLERANCE_RAD`] /
-//! [`STABILITY_Q_TOLERANCE`].
+//! flight ([`crate::coupling::stability::flutter_tracking`]); the ZW margin and the smallest
+//! damping ratio are the expansion about their last linearisation, and the limit cycle is
+//! that linearisation's ([`flutter_outputs`]). The modal stepper's Newton matrix is
+//! re-formed when the inputs move by more than [`FLUTTER_MACH_TOLERANCE`] /
+//! [`FLUTTER_ALPHA_TOLERANCE_RAD`] / [`STABILITY_Q_TOLERANCE`].
 
-mod flutter_outputs;
+pub mod flutter_outputs;
 pub mod output_derivatives;
 mod snapshot;
 pub mod state_space;
@@ -39,11 +40,11 @@ use crate::coupling::stability::lco::LcoError;
 use crate::coupling::stability::linearisation::{linearise, StabilityError};
 use crate::geometry::Fin;
 use crate::structure::modes::ModesError;
+use flutter_outputs::StabilityPoint;
 use std::fmt;
 use std::sync::Arc;
 
-/// Mach-number change that triggers a new linearisation for the ZW margin, the damping
-/// and the limit cycle, and new Jacobians of the modal stepper's Newton matrix.
+/// Mach-number change that triggers new Jacobians of the modal stepper's Newton matrix.
 pub const FLUTTER_MACH_TOLERANCE: f64 = 0.01;
 /// The same for the incidence \[rad\] (0.5°).
 pub const FLUTTER_ALPHA_TOLERANCE_RAD: f64 = 8.726_646_259_971_648e-3;
@@ -288,9 +289,9 @@ pub struct Simulation {
     flutter: FlutterTracker,
     /// Inputs at which the stepper's Jacobians were formed.
     stepper_inputs: Inputs,
-    /// (inputs, ZW margin, smallest damping ratio, free-play limit-cycle amplitude) of the
-    /// last linearisation for the stability outputs.
-    stability: Option<(Inputs, f64, f64, f64)>,
+    /// The last linearisation for the ZW margin, the damping and the limit cycle, and its
+    /// expansion.
+    stability: Option<StabilityPoint>,
     /// The lifting-surface correction at the current Mach number (None with strip
     /// aerodynamics), interpolated from `stations` whenever Mach changes.
     correction: Option<Arc<ModalCorrection>>,
@@ -362,8 +363,8 @@ impl ReducedLoads {
     }
 }
 
-/// Relative change of q that triggers a new linearisation for the stability outputs and
-/// the Newton matrix of the modal stepper (1 %, and at least 10 Pa).
+/// Relative change of q that triggers new Jacobians of the modal stepper's Newton matrix
+/// (1 %, and at least 10 Pa).
 pub const STABILITY_Q_TOLERANCE: f64 = 0.01;
 
 /// Whether two flight conditions are within the recompute tolerances (Mach

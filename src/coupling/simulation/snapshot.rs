@@ -1,6 +1,7 @@
 //! The state of a [`Simulation`] as a flat `f64` vector, for FMU states: everything a
 //! restored simulation needs to continue bit for bit.
 
+use super::flutter_outputs::StabilityPoint;
 use super::{
     fit_reduced_loads, free_stream, location_of, reduced_loads_centre, Inputs, LoadModel,
     ReducedLoads, Simulation, Stepper,
@@ -69,8 +70,12 @@ impl Simulation {
         }
         out.extend([f.searches as f64, f.trackings as f64]);
         match self.stability {
-            None => out.extend([0.0; 8]),
-            Some((i, zw, d, lco)) => out.extend([1.0, i.mach, i.q, i.alpha, i.delta, zw, d, lco]),
+            None => out.extend([0.0; 14]),
+            Some(p) => {
+                let i = p.at;
+                out.extend([1.0, i.mach, i.q, i.alpha, i.delta, p.zw, p.damping, p.lco]);
+                out.extend(p.gradient);
+            }
         }
         match &self.stepper {
             Stepper::Modal(m) => {
@@ -197,18 +202,19 @@ impl Simulation {
             searches: count(f[19])?,
             trackings: count(take(1)?[0])?,
         };
-        let st = take(8)?;
-        let stability = (st[0] == 1.0).then_some((
-            Inputs {
+        let st = take(14)?;
+        let stability = (st[0] == 1.0).then(|| StabilityPoint {
+            at: Inputs {
                 mach: st[1],
                 q: st[2],
                 alpha: st[3],
                 delta: st[4],
             },
-            st[5],
-            st[6],
-            st[7],
-        ));
+            zw: st[5],
+            damping: st[6],
+            lco: st[7],
+            gradient: [st[8], st[9], st[10], st[11], st[12], st[13]],
+        });
         let fs = free_stream(&self.settings, inputs)
             .map_err(|_| "simulation state has an invalid flight condition")?;
         let ops = correction.as_ref().map(|c| c.operators(&fs));
