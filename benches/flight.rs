@@ -14,8 +14,9 @@
 //! two cores of this machine); each timed iteration is 1 s of simulated time on all four
 //! (wall time: ≤ 1 s is real time). Every iteration starts from the same FMU states
 //! (fmi2SetFMUstate, not timed), so each one flies the same second. With
-//! `AEROFIN_FLIGHT_SUMMARY=1` one untimed second per case first prints the outputs' spread
-//! and the step-to-step change of C_N.
+//! `AEROFIN_FLIGHT_SUMMARY=1` fin 0 first flies untimed seconds alone that print where its
+//! second goes (fmi2SetReal, fmi2DoStep, fmi2GetReal), the outputs' spread and the
+//! step-to-step change of C_N.
 
 use aerofin::fmi::exports::{
     fmi2DoStep, fmi2EnterInitializationMode, fmi2ExitInitializationMode, fmi2FreeInstance,
@@ -113,8 +114,14 @@ impl Fin {
     }
 
     /// 1 s of flight from the start state; `record` receives (C_N, flutter margin) after
-    /// every step.
-    fn fly(&mut self, trajectory: Trajectory, mut record: impl FnMut(f64, f64)) {
+    /// every step. With `calls`, the time spent in fmi2SetReal, fmi2DoStep and fmi2GetReal
+    /// is added to it.
+    fn fly(
+        &mut self,
+        trajectory: Trajectory,
+        mut calls: Option<&mut [Duration; 3]>,
+        mut record: impl FnMut(f64, f64),
+    ) {
         let vrs = [vr::MACH, vr::Q, vr::ALPHA, vr::DELTA];
         let outs = [vr::CN, vr::FLUTTER_MARGIN];
         let mut y = [0.0; 2];
@@ -124,20 +131,30 @@ impl Fin {
             for s in 0..STEPS {
                 let t = s as f64 * H;
                 let u = inputs(trajectory, self.k, t);
+                let t0 = calls.is_some().then(Instant::now);
                 assert_eq!(
                     fmi2SetReal(self.comp, vrs.as_ptr(), 4, u.as_ptr()) as i32,
                     0
                 );
+                let t1 = calls.is_some().then(Instant::now);
                 assert_eq!(
                     fmi2DoStep(self.comp, t, H, 1) as i32,
                     0,
                     "fin {} at {t}",
                     self.k
                 );
+                let t2 = calls.is_some().then(Instant::now);
                 assert_eq!(
                     fmi2GetReal(self.comp, outs.as_ptr(), 2, y.as_mut_ptr()) as i32,
                     0
                 );
+                if let (Some(c), Some(t0), Some(t1), Some(t2)) = (calls.as_deref_mut(), t0, t1, t2)
+                {
+                    let t3 = Instant::now();
+                    c[0] += t1 - t0;
+                    c[1] += t2 - t1;
+                    c[2] += t3 - t2;
+                }
                 record(y[0], y[1]);
             }
         }
@@ -155,11 +172,23 @@ impl Drop for Fin {
 }
 
 /// Prints the spread of the margin and the largest step-to-step change of C_N against its
-/// median over one second of fin 0.
+/// median over one second of fin 0, and where that fin's second went: the time in
+/// fmi2SetReal (a new flight condition: the loads re-evaluated, the correction interpolated,
+/// a new Mach station built), fmi2DoStep and fmi2GetReal (the flutter outputs). The second
+/// is flown twice: the first time it also builds the Mach stations the second finds built.
 fn summary(label: &str, fin: &mut Fin, trajectory: Trajectory) {
     let mut cn = Vec::with_capacity(STEPS);
     let mut margin = Vec::with_capacity(STEPS);
-    fin.fly(trajectory, |c, m| {
+    for pass in ["first", "again"] {
+        let mut calls = [Duration::ZERO; 3];
+        fin.fly(trajectory, Some(&mut calls), |_, _| {});
+        let [set, step, get] = calls.map(|d| d.as_secs_f64());
+        println!(
+            "{label}, fin 0 alone, {pass}: fmi2SetReal {set:.3} s, fmi2DoStep {step:.3} s, \
+             fmi2GetReal {get:.3} s per simulated second"
+        );
+    }
+    fin.fly(trajectory, None, |c, m| {
         cn.push(c);
         margin.push(m);
     });
@@ -218,7 +247,7 @@ fn flight(c: &mut Criterion) {
                             for pair in fins.chunks_mut(2) {
                                 scope.spawn(move || {
                                     for fin in pair {
-                                        fin.fly(trajectory, |_, _| {});
+                                        fin.fly(trajectory, None, |_, _| {});
                                     }
                                 });
                             }
