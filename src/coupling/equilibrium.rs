@@ -159,6 +159,22 @@ pub fn modal_equilibrium(
     x0: &[f64],
     params: EquilibriumParams,
 ) -> Result<ModalEquilibrium, EquilibriumError> {
+    modal_equilibrium_from(model, fs, terms, x0, None, params)
+}
+
+/// [`modal_equilibrium`] with the SE/LPT part of its first tangent given (`tangent`, ∂Q/∂x
+/// row-major n × n, e.g. a nearby equilibrium's `k_aero`) instead of formed at `x0`: one
+/// dual-number pass fewer. The tangent only sets the convergence rate (a step that does not
+/// halve the residual is taken back and the iteration goes on as Newton's), so the result
+/// is the same equilibrium within the tolerance.
+pub fn modal_equilibrium_from(
+    model: &AeroelasticModel,
+    fs: &FreeStream,
+    terms: ModalTerms,
+    x0: &[f64],
+    tangent: Option<&[f64]>,
+    params: EquilibriumParams,
+) -> Result<ModalEquilibrium, EquilibriumError> {
     let correction = terms.correction;
     let n = model.mode_count();
     let omega2: Vec<f64> = model.omega().iter().map(|w| w * w).collect();
@@ -198,6 +214,10 @@ pub fn modal_equilibrium(
     // it at least halves the residual; a step that does not is taken back and the iteration
     // is Newton's from there on (module docs of REFRESH_CONTRACTION).
     let mut frozen = false;
+    if let Some(t) = tangent.filter(|t| t.len() == n * n) {
+        k_aero.copy_from_slice(t);
+        frozen = true;
+    }
     let mut newton_only = false;
     let mut previous: Option<(Vec<f64>, f64)> = None;
     for iteration in 0..params.max_iterations {

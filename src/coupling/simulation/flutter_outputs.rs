@@ -7,7 +7,8 @@
 //! inputs u_s = (M, q, α) of a [`StabilityPoint`] (physics.md §7). Between such points
 //! they are its first-order expansion, F(u) ≈ F(u_s) + ∇F·(u − u_s) (likewise ζ_min), the
 //! gradient by one-sided differences (M + [`MACH_STEP`], q (1 + [`Q_STEP`]),
-//! α + [`ALPHA_STEP_RAD`]; three more linearisations, from the point's equilibrium): the
+//! α + [`ALPHA_STEP_RAD`]; three more linearisations, from the point's equilibrium and its
+//! tangent): the
 //! outputs are continuous in the inputs, and a new point is linearised once the inputs have
 //! moved beyond [`TRACK_MACH`], [`TRACK_ALPHA_RAD`] or [`STABILITY_Q_RANGE`] of q from it
 //! (the ranges of the flutter point's tracking). The expansion's error is second order in
@@ -19,7 +20,7 @@
 
 use super::{free_stream, FlutterOutputs, Inputs, Simulation, SimulationError, FLUTTER_Q_MAX};
 use crate::aerodynamics::gas::free_stream::highest_dynamic_pressure;
-use crate::coupling::equilibrium::EquilibriumParams;
+use crate::coupling::equilibrium::{EquilibriumParams, ModalEquilibrium};
 use crate::coupling::loads::correction::ModalCorrection;
 use crate::coupling::model::modal_terms::ModalTerms;
 use crate::coupling::stability::flutter::{FlutterAnalysis, FlutterParams};
@@ -28,7 +29,7 @@ use crate::coupling::stability::flutter_tracking::{
     TRACK_MACH,
 };
 use crate::coupling::stability::lco::{largest_stable, LcoParams, LcoSolver};
-use crate::coupling::stability::linearisation::{linearise, StabilityError};
+use crate::coupling::stability::linearisation::{linearise_from, StabilityError};
 use crate::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger;
 use std::sync::Arc;
 
@@ -182,7 +183,8 @@ impl Simulation {
         &mut self,
         inputs: Inputs,
         x0: &[f64],
-    ) -> Result<(f64, f64, Vec<f64>), SimulationError> {
+        tangent: Option<&[f64]>,
+    ) -> Result<(f64, f64, ModalEquilibrium), SimulationError> {
         let fs = free_stream(&self.settings, inputs)?;
         let correction = match (&mut self.stations, &self.correction) {
             (_, Some(c)) if c.mach == inputs.mach => Some(c.clone()),
@@ -193,7 +195,7 @@ impl Simulation {
             (None, _) => None,
         };
         let ops = correction.map(|c| c.operators(&fs));
-        let lin = linearise(
+        let lin = linearise_from(
             &self.model,
             &fs,
             ModalTerms {
@@ -202,6 +204,7 @@ impl Simulation {
                 actuator_stiffness: None,
             },
             x0,
+            tangent,
             self.settings.structural_damping,
             EquilibriumParams::default(),
         )
@@ -216,7 +219,7 @@ impl Simulation {
         } else {
             1.0
         };
-        Ok((zw, damping, lin.equilibrium.x))
+        Ok((zw, damping, lin.equilibrium))
     }
 
     /// The ZW margin and the smallest damping ratio of a linearisation at the current inputs
@@ -224,7 +227,7 @@ impl Simulation {
     /// [`Simulation::flutter_outputs`] stand in for.
     pub fn linearised_stability(&mut self) -> Result<(f64, f64), SimulationError> {
         let zero = vec![0.0; self.model.mode_count()];
-        let (zw, damping, _) = self.stability_at(self.inputs, &zero)?;
+        let (zw, damping, _) = self.stability_at(self.inputs, &zero, None)?;
         Ok((zw, damping))
     }
 
@@ -241,7 +244,7 @@ impl Simulation {
     fn new_stability_point(&mut self) -> Result<StabilityPoint, SimulationError> {
         let at = self.inputs;
         let zero = vec![0.0; self.model.mode_count()];
-        let (zw, damping, x_e) = self.stability_at(at, &zero)?;
+        let (zw, damping, eq) = self.stability_at(at, &zero, None)?;
         // the input moved by ±h (forward first; backward where forward leaves the method's
         // envelope or the atmosphere; a sensitivity neither reaches stays 0)
         let moved = |k: usize, h: f64| match k {
@@ -262,7 +265,9 @@ impl Simulation {
         {
             // (still air: no q step)
             for h in [h, -h].into_iter().filter(|&h| h != 0.0) {
-                if let Ok((zw_k, damping_k, _)) = self.stability_at(moved(k, h), &x_e) {
+                if let Ok((zw_k, damping_k, _)) =
+                    self.stability_at(moved(k, h), &eq.x, Some(&eq.k_aero))
+                {
                     gradient[k] = (zw_k - zw) / h;
                     gradient[3 + k] = (damping_k - damping) / h;
                     break;

@@ -19,7 +19,7 @@
 use crate::aerodynamics::gas::free_stream::{FlowError, FreeStream};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::coupling::equilibrium::{
-    modal_equilibrium, EquilibriumError, EquilibriumParams, ModalEquilibrium,
+    modal_equilibrium_from, EquilibriumError, EquilibriumParams, ModalEquilibrium,
 };
 use crate::coupling::loads::correction::CorrectionError;
 use crate::coupling::model::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
@@ -140,9 +140,24 @@ pub fn linearise(
     structural_damping: f64,
     params: EquilibriumParams,
 ) -> Result<Linearisation, EquilibriumError> {
+    linearise_from(model, fs, terms, x0, None, structural_damping, params)
+}
+
+/// [`linearise`] with the equilibrium's first tangent given
+/// ([`modal_equilibrium_from`]: one dual-number pass fewer, the same linearisation within
+/// the equilibrium's tolerance).
+pub fn linearise_from(
+    model: &AeroelasticModel,
+    fs: &FreeStream,
+    terms: ModalTerms,
+    x0: &[f64],
+    tangent: Option<&[f64]>,
+    structural_damping: f64,
+    params: EquilibriumParams,
+) -> Result<Linearisation, EquilibriumError> {
     let n = model.mode_count();
     let correction = terms.correction;
-    let eq = modal_equilibrium(model, fs, terms, x0, params)?;
+    let eq = modal_equilibrium_from(model, fs, terms, x0, tangent, params)?;
     // K_aero at x_e is the equilibrium's own (its final dual pass is at x_e, the pass that
     // `jacobians` would repeat: the same numbers): only C_aero needs evaluating, in ⌈n/8⌉
     // velocity-only passes instead of ⌈2n/8⌉ (equal to round-off: the constant-input path
