@@ -13,7 +13,7 @@ use crate::coupling::stability::eigen::eigen;
 use nalgebra::{Complex, DMatrix};
 
 use crate::coupling::stability::linearisation::{
-    linearise, AeroelasticMode, Linearisation, StabilityError,
+    linearise_from, AeroelasticMode, Linearisation, StabilityError,
 };
 use crate::coupling::stability::zimmerman_weissenburger::zimmerman_weissenburger;
 
@@ -196,9 +196,20 @@ impl<'a> FlutterAnalysis<'a> {
 
     /// Linearisation at q from a warm start.
     pub fn at(&self, q: f64, x0: &[f64]) -> Result<Linearisation, StabilityError> {
+        self.at_from(q, x0, None)
+    }
+
+    /// [`FlutterAnalysis::at`] with the equilibrium's first SE/LPT tangent given
+    /// ([`linearise_from`]).
+    fn at_from(
+        &self,
+        q: f64,
+        x0: &[f64],
+        tangent: Option<&[f64]>,
+    ) -> Result<Linearisation, StabilityError> {
         let fs = self.free_stream(q)?;
         let ops = self.correction.map(|c| c.operators(&fs));
-        linearise(
+        linearise_from(
             self.model,
             &fs,
             ModalTerms {
@@ -211,6 +222,7 @@ impl<'a> FlutterAnalysis<'a> {
                     .map(|m| m.actuator.stiffness)),
             },
             x0,
+            tangent,
             self.params.structural_damping,
             self.params.equilibrium,
         )
@@ -407,13 +419,25 @@ impl<'a> FlutterAnalysis<'a> {
         let mut bracket = None;
         // Equilibria found so far: (q, x_e), in evaluation order.
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
+        let mut tangent_from: Option<(f64, Vec<f64>)> = None;
         for s in 0..p.steps {
             let grid = p.q_min + (p.q_max - p.q_min) * s as f64 / (p.steps - 1) as f64;
             let q = if grid == 0.0 { 0.0 } else { grid.max(q_low) };
             let last = found
                 .last()
                 .map_or_else(|| vec![0.0; n], |(_, x)| x.clone());
-            let lin = self.at(q, &last)?;
+            // the last point's SE/LPT tangent scaled to this q (the loads are P∞ times a
+            // function of the shape, and P∞ ∝ q at one Mach number): one dual-number pass
+            // fewer per point; it sets the equilibrium's convergence rate, not its answer
+            let tangent = tangent_from
+                .take()
+                .filter(|&(q_last, _)| q_last > 0.0 && q > 0.0)
+                .map(|(q_last, mut k): (f64, Vec<f64>)| {
+                    k.iter_mut().for_each(|v| *v *= q / q_last);
+                    k
+                });
+            let lin = self.at_from(q, &last, tangent.as_deref())?;
+            tangent_from = Some((q, lin.equilibrium.k_aero.clone()));
             let modes = modes_of_lin(&lin, previous.as_deref())?;
             if bracket.is_none() {
                 if let Some(k) = modes
