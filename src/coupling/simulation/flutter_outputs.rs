@@ -78,6 +78,7 @@ impl Simulation {
             model: &model,
             params,
             correction: &mut correction,
+            tangent: None,
         };
         let r = f(&mut tracker, &mut ctx);
         self.flutter = tracker;

@@ -201,7 +201,7 @@ impl<'a> FlutterAnalysis<'a> {
 
     /// [`FlutterAnalysis::at`] with the equilibrium's first SE/LPT tangent given
     /// ([`linearise_from`]).
-    fn at_from(
+    pub fn at_from(
         &self,
         q: f64,
         x0: &[f64],

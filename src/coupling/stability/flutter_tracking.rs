@@ -126,10 +126,14 @@ pub struct TrackingContext<'a> {
     pub model: &'a AeroelasticModel,
     pub params: FlutterParams,
     pub correction: &'a mut dyn FnMut(f64) -> Result<Option<Arc<ModalCorrection>>, StabilityError>,
+    /// (q, SE/LPT tangent) of the last linearisation through this context: the next one's
+    /// equilibrium starts from it, scaled to its q (one dual-number pass fewer; it sets the
+    /// convergence rate, not the answer). None at first.
+    pub tangent: Option<(f64, Vec<f64>)>,
 }
 
 impl TrackingContext<'_> {
-    /// The modes at (M, α, q), from the undeformed fin.
+    /// The modes at (M, α, q), from the undeformed fin (and the last tangent).
     fn modes(
         &mut self,
         mach: f64,
@@ -140,7 +144,18 @@ impl TrackingContext<'_> {
         let analysis = FlutterAnalysis::new(self.model, mach, alpha, self.params)
             .with_correction(correction.as_deref());
         let n = self.model.mode_count();
-        analysis.at(q, &vec![0.0; n])?.modes()
+        let tangent = self
+            .tangent
+            .take()
+            .filter(|&(q_last, _)| q_last > 0.0 && q > 0.0)
+            .map(|(q_last, mut k)| {
+                k.iter_mut().for_each(|v| *v *= q / q_last);
+                k
+            });
+        let lin = analysis.at_from(q, &vec![0.0; n], tangent.as_deref())?;
+        let modes = lin.modes();
+        self.tangent = Some((q, lin.equilibrium.k_aero));
+        modes
     }
 
     /// The mode nearest to `reference` at (M, α, q), and whether any other is unstable.
