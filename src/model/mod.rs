@@ -739,9 +739,10 @@ impl CoSimModel for FinModel {
         let s = if unknowns.iter().any(|u| stability.contains(u)) {
             self.flutter_outputs()?;
             self.sim
-                .as_ref()
-                .and_then(|sim| sim.stability_point())
-                .map_or([0.0; 6], |p| p.gradient)
+                .as_mut()
+                .ok_or_else(|| ModelError::error("the model is not initialised"))?
+                .stability_sensitivities()
+                .map_err(|e| ModelError::discard(e.to_string()))?
         } else {
             [0.0; 6]
         };

@@ -6,9 +6,10 @@
 //! The ZW margin F and the smallest damping ratio ζ_min come from a linearisation at the
 //! inputs u_s = (M, q, α) of a [`StabilityPoint`] (physics.md §7). Between such points
 //! they are its first-order expansion, F(u) ≈ F(u_s) + ∇F·(u − u_s) (likewise ζ_min), the
-//! gradient by one-sided differences (M + [`MACH_STEP`], q (1 + [`Q_STEP`]),
-//! α + [`ALPHA_STEP_RAD`]; three more linearisations, from the point's equilibrium and its
-//! tangent): the
+//! gradient by one-sided differences (q (1 + [`Q_STEP`]) and α + [`ALPHA_STEP_RAD`], two more
+//! linearisations from the point's equilibrium and its tangent; M + [`MACH_STEP`] once Mach
+//! moves from the point, so that a held Mach number needs no Mach stations beside its
+//! own): the
 //! outputs are continuous in the inputs, and a new point is linearised once the inputs have
 //! moved beyond [`TRACK_MACH`], [`TRACK_ALPHA_RAD`] or [`STABILITY_Q_RANGE`] of q from it
 //! (the ranges of the flutter point's tracking). The expansion's error is second order in
@@ -165,6 +166,12 @@ impl Simulation {
                 p
             }
         };
+        let stability = if stability.mach_known || self.inputs.mach == stability.at.mach {
+            stability
+        } else {
+            self.stability_mach_part()?;
+            self.stability.unwrap_or(stability)
+        };
         let (zw_margin, min_damping_ratio) = stability.estimate(self.inputs);
         Ok(FlutterOutputs {
             margin: point.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
@@ -259,11 +266,9 @@ impl Simulation {
                 ..at
             },
         };
+        // q and α now; Mach once it moves ([`Simulation::stability_mach_part`])
         let mut gradient = [0.0; 6];
-        for (k, h) in [MACH_STEP, Q_STEP * at.q, ALPHA_STEP_RAD]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, h) in [(1, Q_STEP * at.q), (2, ALPHA_STEP_RAD)] {
             // (still air: no q step)
             for h in [h, -h].into_iter().filter(|&h| h != 0.0) {
                 if let Ok((zw_k, damping_k, _)) =
@@ -282,7 +287,42 @@ impl Simulation {
             damping,
             lco,
             gradient,
+            mach_known: false,
         })
+    }
+
+    /// The Mach part of the current stability point's gradient, if not formed yet: one more
+    /// linearisation at M ± [`MACH_STEP`] (from the undeformed fin, as the point's own). Only
+    /// once Mach moves from the point, or a derivative is asked for: at a held Mach number the
+    /// correction needs no Mach stations beside its own.
+    fn stability_mach_part(&mut self) -> Result<(), SimulationError> {
+        let Some(mut p) = self.stability.filter(|p| !p.mach_known) else {
+            return Ok(());
+        };
+        let zero = vec![0.0; self.model.mode_count()];
+        for h in [MACH_STEP, -MACH_STEP] {
+            let moved = Inputs {
+                mach: p.at.mach + h,
+                ..p.at
+            };
+            if let Ok((zw, damping, _)) = self.stability_at(moved, &zero, None) {
+                p.gradient[0] = (zw - p.zw) / h;
+                p.gradient[3] = (damping - p.damping) / h;
+                break;
+            }
+        }
+        p.mach_known = true;
+        self.stability = Some(p);
+        Ok(())
+    }
+
+    /// The sensitivities of the ZW margin and the smallest damping ratio at the current
+    /// inputs, [∂F/∂M, ∂F/∂q, ∂F/∂α, ∂ζ/∂M, ∂ζ/∂q, ∂ζ/∂α] (those of the expansion:
+    /// [`StabilityPoint::gradient`]).
+    pub fn stability_sensitivities(&mut self) -> Result<[f64; 6], SimulationError> {
+        self.flutter_outputs()?;
+        self.stability_mach_part()?;
+        Ok(self.stability.map_or([0.0; 6], |p| p.gradient))
     }
 
     /// The largest stable free-play limit-cycle amplitude at the current inputs \[rad\]
@@ -335,8 +375,12 @@ pub struct StabilityPoint {
     pub damping: f64,
     /// Free-play limit-cycle amplitude at `at` \[rad\].
     pub lco: f64,
-    /// ∂F/∂M, ∂F/∂q \[1/Pa\], ∂F/∂α \[1/rad\], then the same of ζ_min.
+    /// ∂F/∂M, ∂F/∂q \[1/Pa\], ∂F/∂α \[1/rad\], then the same of ζ_min (the Mach parts 0
+    /// until `mach_known`).
     pub gradient: [f64; 6],
+    /// Whether the Mach parts of `gradient` were formed: only once Mach moves from the point
+    /// (or a derivative is asked for).
+    pub mach_known: bool,
 }
 
 impl StabilityPoint {

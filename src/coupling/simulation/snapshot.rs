@@ -70,11 +70,12 @@ impl Simulation {
         }
         out.extend([f.searches as f64, f.trackings as f64]);
         match self.stability {
-            None => out.extend([0.0; 14]),
+            None => out.extend([0.0; 15]),
             Some(p) => {
                 let i = p.at;
                 out.extend([1.0, i.mach, i.q, i.alpha, i.delta, p.zw, p.damping, p.lco]);
                 out.extend(p.gradient);
+                out.push(f64::from(u8::from(p.mach_known)));
             }
         }
         match &self.stepper {
@@ -202,7 +203,7 @@ impl Simulation {
             searches: count(f[19])?,
             trackings: count(take(1)?[0])?,
         };
-        let st = take(14)?;
+        let st = take(15)?;
         let stability = (st[0] == 1.0).then(|| StabilityPoint {
             at: Inputs {
                 mach: st[1],
@@ -214,6 +215,7 @@ impl Simulation {
             damping: st[6],
             lco: st[7],
             gradient: [st[8], st[9], st[10], st[11], st[12], st[13]],
+            mach_known: st[14] == 1.0,
         });
         let fs = free_stream(&self.settings, inputs)
             .map_err(|_| "simulation state has an invalid flight condition")?;
