@@ -162,6 +162,18 @@ pub fn modal_equilibrium(
     modal_equilibrium_from(model, fs, terms, x0, None, params)
 }
 
+/// The SE/LPT tangent `last` = (q_last, ∂Q/∂x at q_last) scaled to dynamic pressure `q`, as
+/// a first tangent for [`modal_equilibrium_from`] at one Mach number: the loads are P∞ times
+/// a function of the shape and P∞ ∝ q there, so the scaled tangent is that of the same shape
+/// at q. None when either q is zero (in still air the tangent is zero and says nothing).
+pub fn scaled_tangent(last: Option<(f64, Vec<f64>)>, q: f64) -> Option<Vec<f64>> {
+    last.filter(|&(q_last, _)| q_last > 0.0 && q > 0.0)
+        .map(|(q_last, mut k)| {
+            k.iter_mut().for_each(|v| *v *= q / q_last);
+            k
+        })
+}
+
 /// [`modal_equilibrium`] with the SE/LPT part of its first tangent given (`tangent`, ∂Q/∂x
 /// row-major n × n, e.g. a nearby equilibrium's `k_aero`) instead of formed at `x0`: one
 /// dual-number pass fewer. The tangent only sets the convergence rate (a step that does not

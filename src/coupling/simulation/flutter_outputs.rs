@@ -8,10 +8,9 @@
 //! they are its first-order expansion, F(u) ≈ F(u_s) + ∇F·(u − u_s) (likewise ζ_min), the
 //! gradient by one-sided differences (q (1 + [`Q_STEP`]) and α + [`ALPHA_STEP_RAD`], two more
 //! linearisations from the point's equilibrium and its tangent; M + [`MACH_STEP`] once Mach
-//! moves from the point, so that a held Mach number needs no Mach stations beside its
-//! own): the
-//! outputs are continuous in the inputs, and a new point is linearised once the inputs have
-//! moved beyond [`TRACK_MACH`], [`TRACK_ALPHA_RAD`] or [`STABILITY_Q_RANGE`] of q from it
+//! moves from the point, so that a held Mach number needs no Mach stations beside its own):
+//! the outputs are continuous in the inputs, and a new point is linearised once the inputs
+//! have moved beyond [`TRACK_MACH`], [`TRACK_ALPHA_RAD`] or [`STABILITY_Q_RANGE`] of q from it
 //! (the ranges of the flutter point's tracking). The expansion's error is second order in
 //! that move; its size against a fresh linearisation is measured in `tests/flight.rs`.
 //! Where one point hands over to the next the outputs step by that second-order error (the
@@ -158,20 +157,14 @@ impl Simulation {
     /// ([`StabilityPoint`]), and the limit cycle of that linearisation's inputs.
     pub fn flutter_outputs(&mut self) -> Result<FlutterOutputs, SimulationError> {
         let point = self.flutter_point()?;
-        let stability = match self.stability {
+        let mut stability = match self.stability {
             Some(p) if p.covers(self.inputs) => p,
-            _ => {
-                let p = self.new_stability_point()?;
-                self.stability = Some(p);
-                p
-            }
+            _ => self.new_stability_point()?,
         };
-        let stability = if stability.mach_known || self.inputs.mach == stability.at.mach {
-            stability
-        } else {
-            self.stability_mach_part()?;
-            self.stability.unwrap_or(stability)
-        };
+        self.stability = Some(stability);
+        if !stability.mach_known && self.inputs.mach != stability.at.mach {
+            stability = self.stability_mach_part()?.unwrap_or(stability);
+        }
         let (zw_margin, min_damping_ratio) = stability.estimate(self.inputs);
         Ok(FlutterOutputs {
             margin: point.q_flutter.map_or(1.0, |qf| 1.0 - self.inputs.q / qf),
@@ -295,9 +288,10 @@ impl Simulation {
     /// linearisation at M ± [`MACH_STEP`] (from the undeformed fin, as the point's own). Only
     /// once Mach moves from the point, or a derivative is asked for: at a held Mach number the
     /// correction needs no Mach stations beside its own.
-    fn stability_mach_part(&mut self) -> Result<(), SimulationError> {
+    /// Returns the point (None: no point yet).
+    fn stability_mach_part(&mut self) -> Result<Option<StabilityPoint>, SimulationError> {
         let Some(mut p) = self.stability.filter(|p| !p.mach_known) else {
-            return Ok(());
+            return Ok(self.stability);
         };
         let zero = vec![0.0; self.model.mode_count()];
         for h in [MACH_STEP, -MACH_STEP] {
@@ -313,7 +307,7 @@ impl Simulation {
         }
         p.mach_known = true;
         self.stability = Some(p);
-        Ok(())
+        Ok(Some(p))
     }
 
     /// The sensitivities of the ZW margin and the smallest damping ratio at the current
@@ -321,8 +315,7 @@ impl Simulation {
     /// [`StabilityPoint::gradient`]).
     pub fn stability_sensitivities(&mut self) -> Result<[f64; 6], SimulationError> {
         self.flutter_outputs()?;
-        self.stability_mach_part()?;
-        Ok(self.stability.map_or([0.0; 6], |p| p.gradient))
+        Ok(self.stability_mach_part()?.map_or([0.0; 6], |p| p.gradient))
     }
 
     /// The largest stable free-play limit-cycle amplitude at the current inputs \[rad\]

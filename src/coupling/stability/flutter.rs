@@ -12,6 +12,7 @@ use crate::coupling::model::modal_terms::ModalTerms;
 use crate::coupling::stability::eigen::eigen;
 use nalgebra::{Complex, DMatrix};
 
+use crate::coupling::equilibrium::scaled_tangent;
 use crate::coupling::stability::linearisation::{
     linearise_from, AeroelasticMode, Linearisation, StabilityError,
 };
@@ -426,16 +427,9 @@ impl<'a> FlutterAnalysis<'a> {
             let last = found
                 .last()
                 .map_or_else(|| vec![0.0; n], |(_, x)| x.clone());
-            // the last point's SE/LPT tangent scaled to this q (the loads are P∞ times a
-            // function of the shape, and P∞ ∝ q at one Mach number): one dual-number pass
-            // fewer per point; it sets the equilibrium's convergence rate, not its answer
-            let tangent = tangent_from
-                .take()
-                .filter(|&(q_last, _)| q_last > 0.0 && q > 0.0)
-                .map(|(q_last, mut k): (f64, Vec<f64>)| {
-                    k.iter_mut().for_each(|v| *v *= q / q_last);
-                    k
-                });
+            // the last point's SE/LPT tangent scaled to this q: one dual-number pass fewer
+            // per point; it sets the equilibrium's convergence rate, not its answer
+            let tangent = scaled_tangent(tangent_from.take(), q);
             let lin = self.at_from(q, &last, tangent.as_deref())?;
             tangent_from = Some((q, lin.equilibrium.k_aero.clone()));
             let modes = modes_of_lin(&lin, previous.as_deref())?;

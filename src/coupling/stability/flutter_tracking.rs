@@ -30,6 +30,7 @@
 //! Everything depends only on the sequence of inputs at which the outputs were read, so the
 //! same sequence gives the same outputs; the tracker is part of the simulation state.
 
+use crate::coupling::equilibrium::scaled_tangent;
 use crate::coupling::loads::correction::ModalCorrection;
 use crate::coupling::model::aeroelastic::AeroelasticModel;
 use crate::coupling::stability::flutter::{
@@ -144,14 +145,7 @@ impl TrackingContext<'_> {
         let analysis = FlutterAnalysis::new(self.model, mach, alpha, self.params)
             .with_correction(correction.as_deref());
         let n = self.model.mode_count();
-        let tangent = self
-            .tangent
-            .take()
-            .filter(|&(q_last, _)| q_last > 0.0 && q > 0.0)
-            .map(|(q_last, mut k)| {
-                k.iter_mut().for_each(|v| *v *= q / q_last);
-                k
-            });
+        let tangent = scaled_tangent(self.tangent.take(), q);
         let lin = analysis.at_from(q, &vec![0.0; n], tangent.as_deref())?;
         let modes = lin.modes();
         self.tangent = Some((q, lin.equilibrium.k_aero));
