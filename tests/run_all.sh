@@ -8,11 +8,15 @@
 # equal to the FMI 2.0 FMU bit for bit, its state round trip; the examples), the C ABI
 # under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
 #
-# Every artefact is built once. What does not need both cores runs beside what does: the
-# venv's packages download while the workspace builds; the fuzzer's toolchain, instrumented
-# build and 60 s run fill the cores the test binaries leave idle; after the workspace
-# tests, the FMU checks, the examples and memcheck go side by side. Each lane's output is kept in target/test-logs/ and printed when it ends; the
-# elapsed time of every stage is printed as it starts.
+# Every artefact is built once, and after the build every stage that does not need another
+# one's result runs beside it, so that both cores stay busy to the end: the venv's packages
+# download while the workspace builds; the fuzzer's instrumented build and 60 s run fill the
+# cores the other stages leave idle; after the unit tests, the random-fin campaign (a third
+# of the tests' CPU) runs in a lane of its own beside the integration tests, and memcheck
+# and the FMU checks beside both; the examples (a dask cluster among them) start once the
+# Rust tests are done. Each
+# lane's output is kept in target/test-logs/ and printed when it ends; the elapsed time of
+# every stage is printed as it starts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 logs=target/test-logs
@@ -54,24 +58,37 @@ venv() {
     if [ ! -x .venv/bin/python ]; then
         python3 -m venv .venv
     fi
-    .venv/bin/pip install --quiet --disable-pip-version-check fmpy libcosimpy matplotlib \
-        "dask[distributed]" pyarrow pytest control
+    # no byte-compilation of every installed module (half the install's CPU): Python
+    # compiles what the tests import, once
+    .venv/bin/pip install --quiet --no-compile --disable-pip-version-check fmpy libcosimpy \
+        matplotlib "dask[distributed]" pyarrow pytest control
 }
 lane venv venv
 # The fuzzer's instrumented build, then at once its 60 s run (one core).
 lane fuzz bash fuzz/run_ci.sh 60
 
-stage "cargo test --workspace --release"
-cargo test --workspace --release
-# The FMU packager and the CLI, with the workspace's feature set (the test processes built
-# the library with it: nothing is compiled again here).
-stage "fmu-build, aerofin-cli"
+# Every test binary, the FMU packager and the CLI, with the workspace's feature set (the
+# test processes build the library with it: nothing is compiled again later).
+stage "build: cargo test --workspace --release --no-run, cargo build --release --workspace"
+cargo test --workspace --release --no-run
 cargo build --release --workspace
 target/release/fmu-build
-join venv
-
 FMU=target/fmu/AeroelasticFin.fmu
 FMU3=target/fmu/AeroelasticFin-fmi3.fmu
+
+# The unit tests first, beside the fuzz lane only (one of them times the Mach box solver).
+stage "cargo test --workspace --release --lib --doc"
+cargo test --workspace --release --lib
+cargo test --workspace --release --doc
+
+# Then the campaign binary's two tests in a lane of their own, memcheck and the FMU checks
+# beside the other integration tests (which skip the campaign's).
+campaign=(bounded_campaign regression_seeds_sample)
+lane campaign cargo test --workspace --release --test fin_campaign
+# Three rounds: the first (the default mesh, the flutter outputs) and two of the repeated
+# one (the standalone command runs ten).
+lane memcheck bash tests/memcheck/run.sh 3
+join venv
 fmu_checks() {
     .venv/bin/fmpy validate "$FMU"
     .venv/bin/python tests/fmpy_check.py "$FMU"
@@ -83,12 +100,12 @@ fmu_checks() {
     .venv/bin/python examples/quickstart.py "$FMU"
 }
 lane fmu-checks fmu_checks
+stage "cargo test --workspace --release --bins --test '*' (the campaign's two: lane campaign)"
+cargo test --workspace --release --bins --test '*' -- "${campaign[@]/#/--skip=}"
 lane examples .venv/bin/python -m pytest -q tests/test_examples.py
-# Three rounds: the first (the default mesh, the flutter outputs) and two of the repeated
-# one (the standalone command runs ten).
-lane memcheck bash tests/memcheck/run.sh 3
 join memcheck
 join fmu-checks
+join campaign
 join examples
 join fuzz
 stage "all tests passed"

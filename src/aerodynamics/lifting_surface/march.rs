@@ -37,6 +37,51 @@ fn axpy(acc: &mut [C64], c: C64, x: &[C64]) {
     }
 }
 
+/// Most shapes per register block of the cone sums: the partial sums of a block stay in
+/// registers over the whole forward cone instead of going through memory at every source
+/// box (a fin of up to 8 modes is marched in one pass over the cone, more in passes of 8).
+const BLOCK: usize = 8;
+// `march_3d` dispatches widths 1 … 8, one arm each
+const _: () = assert!(BLOCK == 8);
+
+/// The sum over the forward Mach cone of box (i, j) of the earlier rows' sources,
+/// S_k = Σ_{ℓ ≥ 1} Σ_{j′} [C(ℓ, j − j′) + C(ℓ, j + j′ + 1)] s_{i−ℓ, j′, k}, for the `B`
+/// shapes k0 … k0 + B − 1. Every shape's terms are added in the same order (ℓ, then j′,
+/// ascending) whatever the block.
+#[inline(always)]
+fn cone_sum<const B: usize>(
+    grid: &BoxGrid,
+    table: &InfluenceTable,
+    m: usize,
+    sources: &[C64],
+    (i, j): (usize, usize),
+    k0: usize,
+) -> [C64; B] {
+    let cols = grid.cols();
+    let mut acc = [C64::new(0.0, 0.0); B];
+    for l in 1..=i {
+        let ip = i - l;
+        let (slo, shi) = grid.row_span[ip];
+        let jlo = j.saturating_sub(l).max(slo);
+        let jhi = (j + l + 1).min(shi);
+        if jlo >= jhi {
+            continue;
+        }
+        let crow = table.row(l);
+        let base = ip * cols;
+        for jp in jlo..jhi {
+            let mut c = crow[j.abs_diff(jp)];
+            let image = j + jp + 1;
+            if image <= l {
+                c += crow[image];
+            }
+            let start = (base + jp) * m + k0;
+            axpy(&mut acc, c, &sources[start..start + B]);
+        }
+    }
+    acc
+}
+
 /// 3-D march. `sources` holds the known sources (box-major, `m` per box) and zeros elsewhere;
 /// on return it holds the solved diaphragm and wake sources too, and `phi` the potential φ/U
 /// \[m\] at every box that has one. `acc` is scratch of length `m`.
@@ -60,25 +105,23 @@ pub(crate) fn march_3d(
             if !grid.classes()[b].has_potential() {
                 continue;
             }
-            acc.fill(C64::new(0.0, 0.0));
-            for l in 1..=i {
-                let ip = i - l;
-                let (slo, shi) = grid.row_span[ip];
-                let jlo = j.saturating_sub(l).max(slo);
-                let jhi = (j + l + 1).min(shi);
-                if jlo >= jhi {
-                    continue;
+            // whole blocks, then the rest in one block of its own width
+            let mut k0 = 0;
+            while k0 < m {
+                let width = (m - k0).min(BLOCK);
+                let out = &mut acc[k0..k0 + width];
+                let at = (i, j);
+                match width {
+                    8 => out.copy_from_slice(&cone_sum::<8>(grid, table, m, sources, at, k0)),
+                    7 => out.copy_from_slice(&cone_sum::<7>(grid, table, m, sources, at, k0)),
+                    6 => out.copy_from_slice(&cone_sum::<6>(grid, table, m, sources, at, k0)),
+                    5 => out.copy_from_slice(&cone_sum::<5>(grid, table, m, sources, at, k0)),
+                    4 => out.copy_from_slice(&cone_sum::<4>(grid, table, m, sources, at, k0)),
+                    3 => out.copy_from_slice(&cone_sum::<3>(grid, table, m, sources, at, k0)),
+                    2 => out.copy_from_slice(&cone_sum::<2>(grid, table, m, sources, at, k0)),
+                    _ => out.copy_from_slice(&cone_sum::<1>(grid, table, m, sources, at, k0)),
                 }
-                let crow = table.row(l);
-                let base = ip * cols;
-                for jp in jlo..jhi {
-                    let mut c = crow[j.abs_diff(jp)];
-                    let image = j + jp + 1;
-                    if image <= l {
-                        c += crow[image];
-                    }
-                    axpy(acc, c, &sources[(base + jp) * m..(base + jp + 1) * m]);
-                }
+                k0 += width;
             }
             match grid.source[b] {
                 Source::Known { .. } => {

@@ -207,6 +207,13 @@ fn adaptive_simpson(f: &dyn Fn(f64) -> C, a: f64, b: f64, tol: f64) -> C {
     step(f, a, b, fa, fm, fb, whole, tol, 40)
 }
 
+/// Absolute tolerances of the nested quadrature of [`exact_2d`] (inner: the potential and
+/// its slope at x; outer: the weighted pressure integral). Against tolerances 1000× tighter
+/// the printed reference values are the same to all six decimals (and the errors to all
+/// three digits), far inside the 0.5 % the tests assert, at a twentieth of the cost.
+const INNER_TOLERANCE: f64 = 1e-10;
+const OUTER_TOLERANCE: f64 = 1e-9;
+
 /// Exact 2-D linear theory (Garrick & Rubinow, NACA TR 846, 1946; Miles 1959, ch. 4):
 /// φ̂(x) = −(1/β) ∫_0^x ŵ(ξ) K(x − ξ) dξ, K(u) = e^{−iλu} J_0(κu), λ = ω̄M²/β², κ = ω̄M/β²
 /// (the J_0 kernel is the spanwise integral of the 3-D kernel cos(κr)/r), so
@@ -232,11 +239,12 @@ fn exact_2d(
         if x == 0.0 {
             return -4.0 / be * w(0.0);
         }
-        let phi = adaptive_simpson(&|s| w(s) * k(x - s), 0.0, x, 1e-13) * (-1.0 / be);
-        let phix = (w(x) + adaptive_simpson(&|s| w(s) * dk(x - s), 0.0, x, 1e-13)) * (-1.0 / be);
+        let phi = adaptive_simpson(&|s| w(s) * k(x - s), 0.0, x, INNER_TOLERANCE) * (-1.0 / be);
+        let phix =
+            (w(x) + adaptive_simpson(&|s| w(s) * dk(x - s), 0.0, x, INNER_TOLERANCE)) * (-1.0 / be);
         (i * omega_bar * phi + phix) * 4.0
     };
-    adaptive_simpson(&|x| dp(x) * weight(x), 0.0, c, 1e-12)
+    adaptive_simpson(&|x| dp(x) * weight(x), 0.0, c, OUTER_TOLERANCE)
 }
 
 /// An inboard-strip 2-D experiment: plunge h = 1 and pitch about mid-chord
