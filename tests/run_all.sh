@@ -8,15 +8,14 @@
 # equal to the FMI 2.0 FMU bit for bit, its state round trip; the examples), the C ABI
 # under valgrind memcheck and a bounded (60 s) libFuzzer run of the C ABI.
 #
-# Every artefact is built once, and after the build every stage that does not need another
-# one's result runs beside it, so that both cores stay busy to the end: the venv's packages
-# download while the workspace builds; the fuzzer's instrumented build and 60 s run fill the
-# cores the other stages leave idle; after the unit tests, the random-fin campaign (a third
-# of the tests' CPU) runs in a lane of its own beside the integration tests, and memcheck
-# and the FMU checks beside both; the examples (a dask cluster among them) start once the
-# Rust tests are done. Each
-# lane's output is kept in target/test-logs/ and printed when it ends; the elapsed time of
-# every stage is printed as it starts.
+# Every artefact is built once. The two builds (the workspace's, then the fuzzer's
+# instrumented one) run one after the other: side by side they took longer than in turn on
+# this 2-core machine. The venv's packages download meanwhile and the unit tests run beside
+# the fuzz build; then every other stage runs at once, each in a lane of its own: the
+# random-fin campaign (a third of the tests' CPU), memcheck, the FMU checks followed by the
+# examples, the 60 s fuzz run, beside the integration tests. Each lane's output is kept in
+# target/test-logs/ and printed when it ends; the elapsed time of every stage is printed
+# as it starts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 logs=target/test-logs
@@ -64,8 +63,6 @@ venv() {
         matplotlib "dask[distributed]" pyarrow pytest control
 }
 lane venv venv
-# The fuzzer's instrumented build, then at once its 60 s run (one core).
-lane fuzz bash fuzz/run_ci.sh 60
 
 # Every test binary, the FMU packager and the CLI, with the workspace's feature set (the
 # test processes build the library with it: nothing is compiled again later).
@@ -76,20 +73,23 @@ target/release/fmu-build
 FMU=target/fmu/AeroelasticFin.fmu
 FMU3=target/fmu/AeroelasticFin-fmi3.fmu
 
-# The unit tests first, beside the fuzz lane only (one of them times the Mach box solver).
+# The fuzzer's instrumented build, beside the unit tests (one of them times the Mach box
+# solver: nothing else runs beside them).
+lane fuzz-build bash fuzz/run_ci.sh --build-only
 stage "cargo test --workspace --release --lib --doc"
 cargo test --workspace --release --lib
 cargo test --workspace --release --doc
+join fuzz-build
 
-# Then the campaign binary's two tests in a lane of their own, memcheck and the FMU checks
-# beside the other integration tests (which skip the campaign's).
+# Then the lanes beside the integration tests (which skip the campaign's two).
 campaign=(bounded_campaign regression_seeds_sample)
 lane campaign cargo test --workspace --release --test fin_campaign
+lane fuzz bash fuzz/run_ci.sh 60
 # Three rounds: the first (the default mesh, the flutter outputs) and two of the repeated
 # one (the standalone command runs ten).
 lane memcheck bash tests/memcheck/run.sh 3
 join venv
-fmu_checks() {
+python_checks() {
     .venv/bin/fmpy validate "$FMU"
     .venv/bin/python tests/fmpy_check.py "$FMU"
     .venv/bin/fmpy validate "$FMU3"
@@ -98,14 +98,13 @@ fmu_checks() {
     .venv/bin/python tests/fmu_vs_cli.py "$FMU" target/release/aerofin
     .venv/bin/python tests/cosim_master.py "$FMU" target/release/aerofin
     .venv/bin/python examples/quickstart.py "$FMU"
+    .venv/bin/python -m pytest -q tests/test_examples.py
 }
-lane fmu-checks fmu_checks
+lane python python_checks
 stage "cargo test --workspace --release --bins --test '*' (the campaign's two: lane campaign)"
 cargo test --workspace --release --bins --test '*' -- "${campaign[@]/#/--skip=}"
-lane examples .venv/bin/python -m pytest -q tests/test_examples.py
 join memcheck
-join fmu-checks
+join python
 join campaign
-join examples
 join fuzz
 stage "all tests passed"
