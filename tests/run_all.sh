@@ -10,9 +10,9 @@
 #
 # Every artefact is built once. The two builds (the workspace's, then the fuzzer's
 # instrumented one) run one after the other: side by side they took longer than in turn on
-# this 2-core machine. The venv's packages download meanwhile and the unit tests run beside
-# the fuzz build; then every other stage runs at once, each in a lane of its own: the
-# random-fin campaign (a third of the tests' CPU), memcheck, the FMU checks followed by the
+# this 2-core machine. The venv's packages download meanwhile; the unit tests and memcheck
+# run beside the fuzz build; then every other stage runs at once, each in a lane of its
+# own: the random-fin campaign (a third of the tests' CPU), the FMU checks followed by the
 # examples, the 60 s fuzz run, beside the integration tests. Each lane's output is kept in
 # target/test-logs/ and printed when it ends; the elapsed time of every stage is printed
 # as it starts.
@@ -73,21 +73,21 @@ target/release/fmu-build
 FMU=target/fmu/AeroelasticFin.fmu
 FMU3=target/fmu/AeroelasticFin-fmi3.fmu
 
-# The fuzzer's instrumented build, beside the unit tests (one of them times the Mach box
-# solver: nothing else runs beside them).
+# The fuzzer's instrumented build, beside the unit tests and memcheck (single-threaded: it
+# takes the share of the cores the build leaves). Three memcheck rounds: the first (the
+# default mesh, the flutter outputs) and two of the repeated one (the standalone command
+# runs ten).
 lane fuzz-build bash fuzz/run_ci.sh --build-only
+lane memcheck bash tests/memcheck/run.sh 3
 stage "cargo test --workspace --release --lib --doc"
 cargo test --workspace --release --lib
 cargo test --workspace --release --doc
 join fuzz-build
 
-# Then the lanes beside the integration tests (which skip the campaign's two).
+# Then the other lanes beside the integration tests (which skip the campaign's two).
 campaign=(bounded_campaign regression_seeds_sample)
 lane campaign cargo test --workspace --release --test fin_campaign
 lane fuzz bash fuzz/run_ci.sh 60
-# Three rounds: the first (the default mesh, the flutter outputs) and two of the repeated
-# one (the standalone command runs ten).
-lane memcheck bash tests/memcheck/run.sh 3
 join venv
 python_checks() {
     .venv/bin/fmpy validate "$FMU"
