@@ -10,10 +10,10 @@
 #
 # Every artefact is built once. The two builds (the workspace's, then the fuzzer's
 # instrumented one) run one after the other: side by side they took longer than in turn on
-# this 2-core machine. The venv's packages download meanwhile; the unit tests and memcheck
-# run beside the fuzz build; then every other stage runs at once, each in a lane of its
-# own: the random-fin campaign (a third of the tests' CPU), the FMU checks followed by the
-# examples, the 60 s fuzz run, beside the integration tests. Each lane's output is kept in
+# this 2-core machine. The venv's packages download meanwhile; the unit tests, memcheck
+# and then the random-fin campaign (a third of the tests' CPU) run beside the fuzz build;
+# then every other stage runs at once, each in a lane of its own: the FMU checks followed
+# by the examples and the 60 s fuzz run, beside the integration tests. Each lane's output is kept in
 # target/test-logs/ and printed when it ends; the elapsed time of every stage is printed
 # as it starts.
 set -euo pipefail
@@ -82,11 +82,13 @@ lane memcheck bash tests/memcheck/run.sh 3
 stage "cargo test --workspace --release --lib --doc"
 cargo test --workspace --release --lib
 cargo test --workspace --release --doc
+# The campaign binary's two tests next, in a lane of their own: the fuzz build ends on one
+# core (the instrumented library is one codegen unit), and the campaign takes the other.
+campaign=(bounded_campaign regression_seeds_sample)
+lane campaign cargo test --workspace --release --test fin_campaign
 join fuzz-build
 
 # Then the other lanes beside the integration tests (which skip the campaign's two).
-campaign=(bounded_campaign regression_seeds_sample)
-lane campaign cargo test --workspace --release --test fin_campaign
 lane fuzz bash fuzz/run_ci.sh 60
 join venv
 python_checks() {
