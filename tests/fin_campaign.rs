@@ -8,7 +8,7 @@
 //!
 //! * `bounded_campaign` (in the test command): [`BOUNDED_SAMPLES`] samples, 78 s on this
 //!   2-core machine alone (the regression sample alone 127 s; the binary in the test
-//!   command, beside the fuzz run, 212 s);
+//!   command, beside the fuzz build, 259 s);
 //!   `AEROFIN_CAMPAIGN_SAMPLES`, `AEROFIN_CAMPAIGN_SEED` and `AEROFIN_CAMPAIGN_THREADS`
 //!   override the count, the first seed and the worker threads.
 //! * `long_campaign` (ignored): [`LONG_SAMPLES`] samples from another first seed, run once
