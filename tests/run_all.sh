@@ -13,9 +13,9 @@
 # this 2-core machine. The venv's packages download meanwhile; the unit tests, memcheck
 # and then the random-fin campaign (a third of the tests' CPU) run beside the fuzz build;
 # then every other stage runs at once, each in a lane of its own: the FMU checks followed
-# by the examples and the 60 s fuzz run, beside the integration tests. Each lane's output is kept in
-# target/test-logs/ and printed when it ends; the elapsed time of every stage is printed
-# as it starts.
+# by the examples and the 60 s fuzz run, beside the integration tests. Each lane's output
+# is kept in target/test-logs/ and printed when it ends; the elapsed time of every stage is
+# printed as it starts.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 logs=target/test-logs

@@ -106,11 +106,11 @@ pub(crate) fn march_3d(
                 continue;
             }
             // whole blocks, then the rest in one block of its own width
+            let at = (i, j);
             let mut k0 = 0;
             while k0 < m {
                 let width = (m - k0).min(BLOCK);
                 let out = &mut acc[k0..k0 + width];
-                let at = (i, j);
                 match width {
                     8 => out.copy_from_slice(&cone_sum::<8>(grid, table, m, sources, at, k0)),
                     7 => out.copy_from_slice(&cone_sum::<7>(grid, table, m, sources, at, k0)),

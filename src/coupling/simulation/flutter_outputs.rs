@@ -246,33 +246,20 @@ impl Simulation {
         let at = self.inputs;
         let zero = vec![0.0; self.model.mode_count()];
         let (zw, damping, eq) = self.stability_at(at, &zero, None)?;
-        // the input moved by ±h (forward first; backward where forward leaves the method's
-        // envelope or the atmosphere; a sensitivity neither reaches stays 0)
-        let moved = |k: usize, h: f64| match k {
-            0 => Inputs {
-                mach: at.mach + h,
-                ..at
-            },
-            1 => Inputs { q: at.q + h, ..at },
-            _ => Inputs {
-                alpha: at.alpha + h,
-                ..at
-            },
-        };
         // q and α now; Mach once it moves ([`Simulation::stability_mach_part`])
         let mut gradient = [0.0; 6];
-        for (k, h) in [(1, Q_STEP * at.q), (2, ALPHA_STEP_RAD)] {
-            // (still air: no q step)
-            for h in [h, -h].into_iter().filter(|&h| h != 0.0) {
-                if let Ok((zw_k, damping_k, _)) =
-                    self.stability_at(moved(k, h), &eq.x, Some(&eq.k_aero))
-                {
-                    gradient[k] = (zw_k - zw) / h;
-                    gradient[3 + k] = (damping_k - damping) / h;
-                    break;
-                }
-            }
-        }
+        let start = (&eq.x[..], Some(&eq.k_aero[..]));
+        let point = (at, zw, damping);
+        (gradient[1], gradient[4]) =
+            self.stability_difference(point, Q_STEP * at.q, start, |i, h| Inputs {
+                q: i.q + h,
+                ..i
+            });
+        (gradient[2], gradient[5]) =
+            self.stability_difference(point, ALPHA_STEP_RAD, start, |i, h| Inputs {
+                alpha: i.alpha + h,
+                ..i
+            });
         let lco = self.lco_amplitude()?;
         Ok(StabilityPoint {
             at,
@@ -282,6 +269,25 @@ impl Simulation {
             gradient,
             mach_known: false,
         })
+    }
+
+    /// One-sided differences (∂F, ∂ζ_min) of a stability point's values `(at, F, ζ_min)`
+    /// along one input, `moved(at, ±h)`: forward first, backward where forward leaves the
+    /// method's envelope or the atmosphere; (0, 0) where neither is reached or h = 0 (still
+    /// air: no q step). Each linearisation starts from `start` = (x₀, SE/LPT tangent).
+    fn stability_difference(
+        &mut self,
+        (at, zw, damping): (Inputs, f64, f64),
+        h: f64,
+        start: (&[f64], Option<&[f64]>),
+        moved: impl Fn(Inputs, f64) -> Inputs,
+    ) -> (f64, f64) {
+        for h in [h, -h].into_iter().filter(|&h| h != 0.0) {
+            if let Ok((zw_h, damping_h, _)) = self.stability_at(moved(at, h), start.0, start.1) {
+                return ((zw_h - zw) / h, (damping_h - damping) / h);
+            }
+        }
+        (0.0, 0.0)
     }
 
     /// The Mach part of the current stability point's gradient, if not formed yet: one more
@@ -294,17 +300,12 @@ impl Simulation {
             return Ok(self.stability);
         };
         let zero = vec![0.0; self.model.mode_count()];
-        for h in [MACH_STEP, -MACH_STEP] {
-            let moved = Inputs {
-                mach: p.at.mach + h,
-                ..p.at
-            };
-            if let Ok((zw, damping, _)) = self.stability_at(moved, &zero, None) {
-                p.gradient[0] = (zw - p.zw) / h;
-                p.gradient[3] = (damping - p.damping) / h;
-                break;
-            }
-        }
+        let point = (p.at, p.zw, p.damping);
+        (p.gradient[0], p.gradient[3]) =
+            self.stability_difference(point, MACH_STEP, (&zero, None), |i, h| Inputs {
+                mach: i.mach + h,
+                ..i
+            });
         p.mach_known = true;
         self.stability = Some(p);
         Ok(Some(p))
