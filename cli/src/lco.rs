@@ -1,4 +1,5 @@
-//! `aerofin lco`: free-play limit cycles of a spindle-mounted fin by the describing function.
+//! `aerofin lco`: free-play limit cycles of a spindle-mounted fin, by the describing function
+//! or by shooting for the periodic orbit of the modal model (`--method`, docs/freeplay.md).
 
 use crate::args::{check_mach, check_temperature, Common, ModelSettings, SweepRange};
 use crate::output::{print, print_json};
@@ -7,9 +8,23 @@ use aerofin::coupling::loads::correction::ModalCorrection;
 use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::stability::flutter::FlutterParams;
 use aerofin::coupling::stability::lco::{lco_analysis, LcoParams, LcoSolver};
-use clap::Args;
+use aerofin::coupling::stability::shooting::{PeriodicOrbit, Shooting, ShootingParams};
+use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
+use std::time::Instant;
+
+/// How the limit cycles are found.
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LcoMethod {
+    /// One harmonic of the dead zone on the linearised loads (fast; within 2 % at a third
+    /// of the flutter q, low by 10-25 % near it).
+    DescribingFunction,
+    /// The periodic orbit of the nonlinear modal equations by shooting, stability from the
+    /// Floquet multipliers (the stable branch, seeded by a march and continued over q).
+    #[default]
+    Shooting,
+}
 
 /// `aerofin lco`.
 #[derive(Args, Debug)]
@@ -44,6 +59,25 @@ pub struct LcoArgs {
     /// Amplitude samples of the describing function (geometric in A/g − 1 up to A/g = 100).
     #[arg(long, value_name = "N", default_value_t = 40, value_parser = clap::value_parser!(u32).range(2..=10_000))]
     pub samples: u32,
+    /// The limit-cycle method. Shooting's branch is computed at the q points of the
+    /// describing function's stable branch (below the linear flutter q).
+    #[arg(long, value_enum, value_name = "METHOD", default_value_t = LcoMethod::Shooting)]
+    pub method: LcoMethod,
+    /// Shooting: fewest steps per period (the step is also at most the march's Δt).
+    #[arg(long, value_name = "N", default_value_t = 512, value_parser = clap::value_parser!(u32).range(8..=100_000))]
+    pub steps_per_period: u32,
+    /// Shooting: marching time from the disturbed equilibrium before the seed is taken [s].
+    #[arg(long, value_name = "S", default_value_t = 2.5)]
+    pub settle: f64,
+    /// Shooting: initial velocity of mode 1 of the seed march [1/s] (as `aerofin simulate
+    /// --perturb-velocity`).
+    #[arg(
+        long,
+        value_name = "V",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    pub perturb_velocity: f64,
     /// Limit-cycle amplitude against q (a colour per branch and stability) as PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
@@ -54,10 +88,75 @@ struct Branch {
     q: Vec<f64>,
     amplitude_rad: Vec<f64>,
     stable: Vec<bool>,
+    /// Shooting: the period [s], the largest non-trivial Floquet multiplier modulus, and
+    /// the wall time of each point [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    period_s: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    floquet_max_abs: Option<Vec<f64>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    seconds: Option<Vec<f64>>,
+}
+
+/// One periodic orbit of `--method shooting`.
+#[derive(Serialize)]
+struct Orbit {
+    q: f64,
+    amplitude_rad: f64,
+    max_rotation_rad: f64,
+    min_rotation_rad: f64,
+    period_s: f64,
+    stable: bool,
+    /// Non-trivial Floquet multipliers (re, im), by decreasing modulus.
+    floquet_multipliers: Vec<[f64; 2]>,
+    /// The multiplier taken as the trivial one (1 in exact arithmetic).
+    trivial_multiplier: [f64; 2],
+    newton_iterations: usize,
+    residual: f64,
+    period_integrations: usize,
+    steps_per_period: usize,
+    seconds: f64,
+    /// With --q: the works over one period (docs/freeplay.md, "Energy").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    energy: Option<Energy>,
+}
+
+/// The energy balance of an orbit over one period [modal units: J per unit modal mass].
+#[derive(Serialize)]
+struct Energy {
+    aerodynamic_work: f64,
+    aerodynamic_exchanged: f64,
+    actuator_work: f64,
+    actuator_spring_work: f64,
+    structural_damping_work: f64,
+    energy_change: f64,
+    relative_residual: f64,
+}
+
+impl Orbit {
+    fn of(o: &PeriodicOrbit, seconds: f64) -> Self {
+        Self {
+            q: o.q,
+            amplitude_rad: o.amplitude,
+            max_rotation_rad: o.max_rotation,
+            min_rotation_rad: o.min_rotation,
+            period_s: o.period,
+            stable: o.stable,
+            floquet_multipliers: o.multipliers.iter().map(|m| [m.re, m.im]).collect(),
+            trivial_multiplier: [o.trivial_multiplier.re, o.trivial_multiplier.im],
+            newton_iterations: o.iterations,
+            residual: o.residual,
+            period_integrations: o.integrations,
+            steps_per_period: o.steps_per_period,
+            seconds,
+            energy: None,
+        }
+    }
 }
 
 #[derive(Serialize)]
 struct LcoReport {
+    method: String,
     mach: f64,
     alpha_deg: f64,
     freeplay_rad: f64,
@@ -71,6 +170,14 @@ struct LcoReport {
     lco_amplitude_rad: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     stable: Option<Vec<bool>>,
+    /// Shooting with --q: the orbit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    orbit: Option<Orbit>,
+    /// Shooting: the q points without an orbit, and why.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    failures: Vec<(f64, String)>,
+    /// Wall time of the whole analysis [s].
+    seconds: f64,
 }
 
 pub fn lco(args: &LcoArgs) -> Result<(), String> {
@@ -89,6 +196,19 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
     }
     args.range.validate(args.mach, args.temperature)?;
     args.model.validate()?;
+    if !(args.settle.is_finite() && (0.0..=100.0).contains(&args.settle)) {
+        return Err(format!(
+            "--settle {} s must be within [0, 100]",
+            args.settle
+        ));
+    }
+    if !args.perturb_velocity.is_finite() {
+        return Err(format!(
+            "--perturb-velocity {} 1/s must be finite",
+            args.perturb_velocity
+        ));
+    }
+    let start = Instant::now();
     let fin = args.common.load_fin()?;
     let freeplay = fin.spindle().map_or(0.0, |s| s.freeplay);
     let model = AeroelasticModel::new(&fin, args.model.aero()).map_err(|e| e.to_string())?;
@@ -108,7 +228,19 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         ..LcoParams::default()
     };
     let alpha = args.alpha.to_radians();
+    let shooting_params = ShootingParams {
+        steps_per_period: args.steps_per_period as usize,
+        structural_damping: args.model.structural_damping,
+        static_temperature: args.temperature,
+        delta: args.delta.to_radians(),
+        settle: args.settle,
+        disturbance: args.perturb_velocity,
+        ..ShootingParams::default()
+    };
     let mut report = LcoReport {
+        method: clap::ValueEnum::to_possible_value(&args.method)
+            .map(|v| v.get_name().to_string())
+            .unwrap_or_default(),
         mach: args.mach,
         alpha_deg: args.alpha,
         freeplay_rad: freeplay,
@@ -117,9 +249,104 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         q: None,
         lco_amplitude_rad: None,
         stable: None,
+        orbit: None,
+        failures: Vec::new(),
+        seconds: 0.0,
     };
-    match args.q {
-        Some(q) => {
+    match (args.q, args.method) {
+        (Some(q), LcoMethod::Shooting) => {
+            let solver = Shooting::new(
+                &model,
+                args.mach,
+                alpha,
+                correction.as_ref(),
+                shooting_params,
+            )
+            .map_err(|e| e.to_string())?;
+            let t = Instant::now();
+            let o = solver.orbit_at(q, None).map_err(|e| e.to_string())?;
+            let mut orbit = Orbit::of(&o, t.elapsed().as_secs_f64());
+            let e = solver.energy_balance(&o).map_err(|e| e.to_string())?;
+            orbit.energy = Some(Energy {
+                aerodynamic_work: e.aerodynamic,
+                aerodynamic_exchanged: e.aerodynamic_exchanged,
+                actuator_work: e.actuator,
+                actuator_spring_work: e.actuator_spring,
+                structural_damping_work: e.structural_damping,
+                energy_change: e.energy_change,
+                relative_residual: e.relative_residual,
+            });
+            report.q = Some(q);
+            report.lco_amplitude_rad = Some(vec![o.amplitude]);
+            report.stable = Some(vec![o.stable]);
+            report.orbit = Some(orbit);
+            let df = LcoSolver::new(&model, args.mach, alpha, correction.as_ref(), params)
+                .map_err(|e| e.to_string())?;
+            report.q_flutter = df.contact_flutter().map_err(|e| e.to_string())?;
+        }
+        (None, LcoMethod::Shooting) => {
+            let a = lco_analysis(&model, args.mach, alpha, correction.as_ref(), params)
+                .map_err(|e| e.to_string())?;
+            report.q_flutter = a.q_flutter_contact;
+            let solver = Shooting::new(
+                &model,
+                args.mach,
+                alpha,
+                correction.as_ref(),
+                shooting_params,
+            )
+            .map_err(|e| e.to_string())?;
+            for b in a.branches.iter() {
+                let qs: Vec<f64> =
+                    b.q.iter()
+                        .zip(&b.stable)
+                        .filter(|(q, s)| **s && a.q_flutter_contact.is_none_or(|f| **q < f))
+                        .map(|(q, _)| *q)
+                        .collect();
+                if qs.is_empty() {
+                    continue;
+                }
+                let mut branch = Branch {
+                    q: Vec::new(),
+                    amplitude_rad: Vec::new(),
+                    stable: Vec::new(),
+                    period_s: Some(Vec::new()),
+                    floquet_max_abs: Some(Vec::new()),
+                    seconds: Some(Vec::new()),
+                };
+                let mut last: Option<PeriodicOrbit> = None;
+                for q in qs {
+                    let t = Instant::now();
+                    let guess = last.as_ref().map(|o| (o.state.as_slice(), o.period));
+                    let result = match guess {
+                        Some(g) => solver
+                            .orbit_at(q, Some(g))
+                            .or_else(|_| solver.orbit_at(q, None)),
+                        None => solver.orbit_at(q, None),
+                    };
+                    match result {
+                        Ok(o) => {
+                            branch.q.push(q);
+                            branch.amplitude_rad.push(o.amplitude);
+                            branch.stable.push(o.stable);
+                            if let Some(v) = branch.period_s.as_mut() {
+                                v.push(o.period);
+                            }
+                            if let Some(v) = branch.floquet_max_abs.as_mut() {
+                                v.push(o.multipliers.first().map_or(0.0, |m| m.norm()));
+                            }
+                            if let Some(v) = branch.seconds.as_mut() {
+                                v.push(t.elapsed().as_secs_f64());
+                            }
+                            last = Some(o);
+                        }
+                        Err(e) => report.failures.push((q, e.to_string())),
+                    }
+                }
+                report.branches.push(branch);
+            }
+        }
+        (Some(q), LcoMethod::DescribingFunction) => {
             let solver = LcoSolver::new(&model, args.mach, alpha, correction.as_ref(), params)
                 .map_err(|e| e.to_string())?;
             let mut cycles = solver.cycles_at(q).map_err(|e| e.to_string())?;
@@ -133,7 +360,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
             report.stable = Some(cycles.iter().map(|c| c.stable).collect());
             report.q_flutter = solver.contact_flutter().map_err(|e| e.to_string())?;
         }
-        None => {
+        (None, LcoMethod::DescribingFunction) => {
             let a = lco_analysis(&model, args.mach, alpha, correction.as_ref(), params)
                 .map_err(|e| e.to_string())?;
             report.q_flutter = a.q_flutter_contact;
@@ -144,10 +371,14 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
                     q: b.q.clone(),
                     amplitude_rad: b.amplitude_rad.clone(),
                     stable: b.stable.clone(),
+                    period_s: None,
+                    floquet_max_abs: None,
+                    seconds: None,
                 })
                 .collect();
         }
     }
+    report.seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.plot {
         plot_lco(path, &report)?;
     }
@@ -155,7 +386,8 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         return print_json(&report);
     }
     let mut s = format!(
-        "free-play limit cycles (describing function) at M = {}, alpha = {} deg, g = {:.6} rad\n  linear flutter q of the contact state: {}\n",
+        "free-play limit cycles ({}) at M = {}, alpha = {} deg, g = {:.6} rad\n  linear flutter q of the contact state: {}\n",
+        report.method,
         args.mach,
         args.alpha,
         freeplay,
@@ -177,6 +409,32 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
                         if *st { "stable" } else { "unstable" }
                     );
                 }
+                if let Some(o) = &report.orbit {
+                    s += &format!(
+                        "    period {:.6e} s, largest non-trivial Floquet multiplier |mu| = {:.4}, trivial {:.6}; {} Newton iterations, {} period integrations of {} steps, {:.1} s\n",
+                        o.period_s,
+                        o.floquet_multipliers
+                            .first()
+                            .map_or(0.0, |m| m[0].hypot(m[1])),
+                        o.trivial_multiplier[0].hypot(o.trivial_multiplier[1]),
+                        o.newton_iterations,
+                        o.period_integrations,
+                        o.steps_per_period,
+                        o.seconds
+                    );
+                    if let Some(e) = &o.energy {
+                        s += &format!(
+                            "    work over one period (per unit modal mass): aerodynamic {:.4e} (exchanged {:.4e}), actuator {:.4e} (its spring {:.4e}), structural damping {:.4e}; energy change {:.4e}; balance residual {:.2e} of the exchanged work\n",
+                            e.aerodynamic_work,
+                            e.aerodynamic_exchanged,
+                            e.actuator_work,
+                            e.actuator_spring_work,
+                            e.structural_damping_work,
+                            e.energy_change,
+                            e.relative_residual
+                        );
+                    }
+                }
             }
         }
         _ => {
@@ -189,6 +447,10 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
             }
         }
     }
+    for (q, e) in &report.failures {
+        s += &format!("  no orbit at q = {q:.1} Pa: {e}\n");
+    }
+    s += &format!("  time {:.1} s\n", report.seconds);
     print(&s)
 }
 

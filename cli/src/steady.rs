@@ -56,8 +56,10 @@ struct SpindleReport {
     freeplay_rad: f64,
     /// √(k_θ/(I_h + I_s))/2π [Hz].
     rigid_pitch_frequency_hz: f64,
-    /// Whether the basis holds the in-gap rigid pitch (free-play > 0).
+    /// Whether the basis holds the in-gap rigid pitch.
     in_gap_shape: bool,
+    /// The kind of basis (`docs/mount.md`, `docs/freeplay.md`).
+    basis: &'static str,
     /// Frequencies of the basis in the in-gap state (k_θ inactive) [Hz].
     in_gap_frequencies_hz: Vec<f64>,
     /// With `--basis-error`: the full-order frequencies in both states.
@@ -99,7 +101,16 @@ pub fn modes(args: &ModesArgs) -> Result<(), String> {
                 freeplay_rad: sp.freeplay,
                 rigid_pitch_frequency_hz: (sp.hinge_stiffness / inertia).sqrt()
                     / (2.0 * std::f64::consts::PI),
-                in_gap_shape: model.modes.basis == ModalBasis::ContactModesAndInGapShape,
+                in_gap_shape: model.modes.basis != ModalBasis::Eigenvectors,
+                basis: match model.modes.basis {
+                    ModalBasis::Eigenvectors => "contact eigenvectors",
+                    ModalBasis::ContactModesAndInGapShape => {
+                        "contact modes + the rigid pitch (Rayleigh-Ritz)"
+                    }
+                    ModalBasis::ContactModesAndActuatorRitzVectors => {
+                        "contact modes below the rigid-pitch frequency + the rigid pitch + the actuator's Ritz vectors (Rayleigh-Ritz)"
+                    }
+                },
                 in_gap_frequencies_hz: model.modes.in_gap_frequencies_hz(),
                 basis_error,
             })
@@ -154,11 +165,7 @@ fn modes_text(fin: &Fin, report: &ModesReport) -> String {
         sp.spindle_inertia_kg_m2,
         sp.rigid_pitch_frequency_hz,
         sp.pitch_dof,
-        if sp.in_gap_shape {
-            "contact modes + the in-gap rigid pitch (Rayleigh-Ritz)"
-        } else {
-            "contact eigenvectors (no free-play)"
-        }
+        sp.basis
     );
     s += "mode   contact [Hz]   in-gap [Hz]   theta [rad/unit]";
     if sp.basis_error.is_some() {

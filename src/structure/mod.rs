@@ -6,3 +6,4 @@ pub mod lanczos;
 pub mod mindlin_plate;
 pub mod modes;
 pub mod sparse;
+pub mod static_correction;

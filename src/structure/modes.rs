@@ -52,6 +52,7 @@
 use super::assembly::StructuralModel;
 use super::lanczos::{dot, largest_eigenpairs, LanczosError, LanczosParams};
 use super::sparse::{FactorError, SpdFactor, SymmetricMatrix};
+use super::static_correction::{append_krylov_vectors, ritz_split};
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::fmt;
@@ -76,6 +77,11 @@ pub enum ModalBasis {
     /// (the command's static shape and the in-gap zero-energy shape), combined by
     /// Rayleigh–Ritz in the contact state.
     ContactModesAndInGapShape,
+    /// Spindle with free-play (n ≥ 3): the contact eigenvectors below the rigid-pitch
+    /// frequency √(k_θ/(I_h + I_s)) (at least one, at most n − 2), the rigid pitch, and the
+    /// actuator's load-dependent Ritz vectors A⁻¹ M r, … for the rest
+    /// ([`super::static_correction`]), combined by Rayleigh–Ritz in the contact state.
+    ContactModesAndActuatorRitzVectors,
 }
 
 /// State of the free-play actuator.
@@ -174,10 +180,15 @@ impl NormalModes {
         let contact = StateStiffness::new(model, HingeState::Contact, 0.0);
         let (eigen, basis, hinge_stiffness) = match (model.spindle, &contact.pitch) {
             (Some(s), Some((_, r, _))) => {
-                match contact_modes_and_rigid_pitch(&contact, r, count)? {
+                let freeplay = s.freeplay > 0.0 && count > 2;
+                match contact_modes_and_rigid_pitch(&contact, r, count, freeplay)? {
                     Some(eigen) => (
                         eigen,
-                        ModalBasis::ContactModesAndInGapShape,
+                        if freeplay {
+                            ModalBasis::ContactModesAndActuatorRitzVectors
+                        } else {
+                            ModalBasis::ContactModesAndInGapShape
+                        },
                         s.hinge_stiffness,
                     ),
                     None => (
@@ -506,25 +517,27 @@ fn solve_and_check(
     }
 }
 
-/// The spindle basis of module docs: the lowest `count − 1` modes of (K_contact, M), the
-/// rigid pitch M-orthonormalised against them, Rayleigh–Ritz in (K_contact, M); `None`
-/// where the contact modes already hold the rigid pitch (it adds no independent vector).
+/// The spindle basis of module docs: the lowest `count − 1` modes of (K_contact, M) (with
+/// free-play: those below the rigid-pitch frequency, [`ritz_split`]), the rigid pitch
+/// M-orthonormalised against them, with free-play the actuator's load-dependent Ritz
+/// vectors ([`append_krylov_vectors`]) up to `count`, Rayleigh–Ritz in (K_contact, M);
+/// `None` where the contact modes already hold the rigid pitch or a Ritz vector (it adds no
+/// independent vector).
 fn contact_modes_and_rigid_pitch(
     kc: &StateStiffness,
     rigid_pitch: &[f64],
     count: usize,
+    freeplay: bool,
 ) -> Result<Option<Eigen>, ModesError> {
     let mass = kc.mass;
     let n = mass.len();
-    let mut r = rigid_pitch.to_vec();
-    let (mut basis, mut factor, shifted) = if count > 1 {
+    let (mut basis, mut factor, shifted, omega_modes) = if count > 1 {
         let (eigen, factor, shifted) = lowest_modes_and_factor(kc, count - 1)?;
-        (eigen.shapes, factor, shifted)
+        (eigen.shapes, factor, shifted, eigen.omega)
     } else {
         let factor = SpdFactor::new(&kc.assembled).map_err(ModesError::Factor)?;
-        (Vec::with_capacity(n), factor, None)
+        (Vec::with_capacity(n), factor, None, Vec::new())
     };
-    let kc = shifted.as_ref().unwrap_or(kc);
     let m_norm = |v: &[f64]| {
         v.iter()
             .zip(mass)
@@ -532,24 +545,46 @@ fn contact_modes_and_rigid_pitch(
             .sum::<f64>()
             .sqrt()
     };
-    let r_norm = m_norm(&r);
-    for _ in 0..2 {
-        for phi in basis.chunks_exact(n) {
-            let c: f64 = phi
-                .iter()
-                .zip(&r)
-                .zip(mass)
-                .map(|((p, r), m)| p * r * m)
-                .sum();
-            r.iter_mut().zip(phi).for_each(|(r, p)| *r -= c * p);
+    // r less its M-projection on the columns of `basis` (two Gram–Schmidt passes), and the
+    // M-norm left relative to r's
+    let orthogonal = |basis: &[f64]| {
+        let mut r = rigid_pitch.to_vec();
+        for _ in 0..2 {
+            for phi in basis.chunks_exact(n) {
+                let c: f64 = phi
+                    .iter()
+                    .zip(&r)
+                    .zip(mass)
+                    .map(|((p, r), m)| p * r * m)
+                    .sum();
+                r.iter_mut().zip(phi).for_each(|(r, p)| *r -= c * p);
+            }
         }
-    }
-    let remainder = m_norm(&r) / r_norm;
+        let remainder = m_norm(&r) / m_norm(rigid_pitch);
+        (r, remainder)
+    };
+    // independence against every contact mode (the soft-actuator case of module docs)
+    let (mut r, mut remainder) = orthogonal(&basis);
     if remainder.is_nan() || remainder < IN_GAP_SHAPE_INDEPENDENCE {
         return Ok(None);
     }
+    if let (true, Some((_, _, k))) = (freeplay, &kc.pitch) {
+        let inertia = m_norm(rigid_pitch).powi(2);
+        basis = ritz_split(basis, &omega_modes, n, (k / inertia).sqrt(), count);
+        (r, remainder) = orthogonal(&basis);
+    }
+    let kc = shifted.as_ref().unwrap_or(kc);
+    let r_norm = m_norm(rigid_pitch);
     let scale = 1.0 / (remainder * r_norm);
     basis.extend(r.iter().map(|v| v * scale));
+    let corrections = count - basis.len() / n;
+    if corrections > 0 {
+        let added =
+            append_krylov_vectors(&mut basis, mass, |b| factor.solve_in_place(b), corrections);
+        if added < corrections {
+            return Ok(None);
+        }
+    }
     let mut shapes = vec![0.0; n * count];
     let mut omega = vec![0.0; count];
     let mut ay = vec![0.0; basis.len()];
@@ -790,15 +825,18 @@ mod tests {
 
     /// The free-play basis (ATM, x_h = 0.04 m, k_θ = 800 N·m/rad, f_pitch = 163 Hz): n
     /// M-orthonormal vectors; Ψᵀ K_contact Ψ = diag(ω²) and Ψᵀ K Ψ = diag(ω²) − k_θ p pᵀ
-    /// from the sparse K; against the full-order model (reference) the first n − 1 contact
-    /// frequencies are exact and the first n − 1 in-gap ones (the rigid pitch at 0 included)
-    /// within 0.5 %.
+    /// from the sparse K; against the full-order model (reference) the contact eigenvectors
+    /// it keeps (those below f_pitch) are exact, the in-gap frequencies of modes 1 to n − 2
+    /// (the rigid pitch at 0 included) within 0.5 %. The Ritz vectors that replace the upper
+    /// contact eigenvectors put those frequencies too high (docs/freeplay.md gives them):
+    /// every basis frequency is at least its full-order one (the Rayleigh–Ritz bound).
     #[test]
     fn freeplay_basis_represents_both_states() {
         let k_theta = 800.0;
         let (model, modes) = modes_of(atm_spindle(k_theta, 0.01));
         let n = modes.count();
-        assert_eq!(modes.basis, ModalBasis::ContactModesAndInGapShape);
+        assert_eq!(modes.basis, ModalBasis::ContactModesAndActuatorRitzVectors);
+        let f_pitch = (k_theta / model.hinge_inertia).sqrt() / (2.0 * PI);
         let kc = model.contact_stiffness();
         let mut kphi = vec![0.0; modes.dof];
         let mut kkphi = vec![0.0; modes.dof];
@@ -829,15 +867,21 @@ mod tests {
             "free-play basis, k_theta = {k_theta}: contact {:.3?} Hz vs full {:.3?}; in-gap {:.3?} vs full {:.3?}",
             e.contact_basis_hz, e.contact_full_hz, e.in_gap_basis_hz, e.in_gap_full_hz
         );
-        for k in 0..n - 1 {
+        let kept = e.contact_full_hz.iter().filter(|f| **f < f_pitch).count();
+        assert!(kept >= 1);
+        for k in 0..kept {
             assert!(relative(e.contact_basis_hz[k], e.contact_full_hz[k]).abs() < 1e-9);
+        }
+        for k in 1..n {
+            assert!(e.contact_basis_hz[k] >= e.contact_full_hz[k] * (1.0 - 1e-9));
+            assert!(e.in_gap_basis_hz[k] >= e.in_gap_full_hz[k] * (1.0 - 1e-9));
         }
         let f_ref = e.contact_full_hz[0];
         assert!(e.in_gap_basis_hz[0] < 1e-4 * f_ref && e.in_gap_full_hz[0] < 1e-4 * f_ref);
-        for k in 1..n - 1 {
+        for k in 1..n - 2 {
             let err = relative(e.in_gap_basis_hz[k], e.in_gap_full_hz[k]);
             eprintln!("  in-gap mode {}: {:+.3} %", k + 1, 100.0 * err);
-            assert!((0.0..5e-3).contains(&err), "in-gap mode {}: {err}", k + 1);
+            assert!((-1e-9..5e-3).contains(&err), "in-gap mode {}: {err}", k + 1);
         }
     }
 
@@ -895,7 +939,12 @@ mod tests {
                 def.mesh.spanwise = 22;
                 let model = StructuralModel::new(&Fin::new(def).unwrap());
                 let modes = NormalModes::new(&model, 6).unwrap();
-                assert_eq!(modes.basis, ModalBasis::ContactModesAndInGapShape);
+                let expected = if freeplay > 0.0 {
+                    ModalBasis::ContactModesAndActuatorRitzVectors
+                } else {
+                    ModalBasis::ContactModesAndInGapShape
+                };
+                assert_eq!(modes.basis, expected);
                 let theta: f64 = modes
                     .pitch
                     .iter()

@@ -6,6 +6,8 @@
 //! * [`flutter`]: the flutter point over dynamic pressure (root tracking, p-k);
 //! * [`flutter_tracking`]: the flutter point continued along a flight;
 //! * [`lco`]: free-play limit cycles by the describing function;
+//! * [`shooting`]: free-play limit cycles as periodic orbits of the modal model (shooting,
+//!   Floquet multipliers);
 //! * [`time_history`]: stability metrics of a sampled response (FMDS, envelope).
 
 pub mod eigen;
@@ -13,5 +15,6 @@ pub mod flutter;
 pub mod flutter_tracking;
 pub mod lco;
 pub mod linearisation;
+pub mod shooting;
 pub mod time_history;
 pub mod zimmerman_weissenburger;
