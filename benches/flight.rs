@@ -13,7 +13,12 @@
 //! The four instances run on two threads of two fins each (a missile's four fins on the
 //! two cores of this machine); each timed iteration is 1 s of simulated time on all four
 //! (wall time: ≤ 1 s is real time). Every iteration starts from the same FMU states
-//! (fmi2SetFMUstate, not timed), so each one flies the same second. With
+//! (fmi2SetFMUstate, not timed), so each one flies the same second; the lifting-surface
+//! correction's Mach stations that second needs were then built by an earlier iteration
+//! (they are a cache shared with the saved state: a repeated flight, a master's retry).
+//! The `cold` case flies the second on four new instances each iteration (their set-up
+//! not timed), so it also builds those stations, as the first flight through a Mach range
+//! does. With
 //! `AEROFIN_FLIGHT_SUMMARY=1` fin 0 first flies untimed seconds alone that print where its
 //! second goes (fmi2SetReal, fmi2DoStep, fmi2GetReal), the outputs' spread and the
 //! step-to-step change of C_N.
@@ -213,15 +218,23 @@ fn flight(c: &mut Criterion) {
     let mut group = c.benchmark_group("flight");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(30));
-    for (label, spindle, trajectory, dt) in [
-        ("spindle, boost", true, Trajectory::Boost, 0.0),
-        ("spindle, held Mach and q", true, Trajectory::Held, 0.0),
-        ("clamped, boost", false, Trajectory::Boost, 0.0),
+    for (label, spindle, trajectory, dt, cold) in [
+        ("spindle, boost", true, Trajectory::Boost, 0.0, false),
+        ("spindle, boost, cold", true, Trajectory::Boost, 0.0, true),
+        (
+            "spindle, held Mach and q",
+            true,
+            Trajectory::Held,
+            0.0,
+            false,
+        ),
+        ("clamped, boost", false, Trajectory::Boost, 0.0, false),
         (
             "spindle, boost, solver.dt 0.25 ms",
             true,
             Trajectory::Boost,
             2.5e-4,
+            false,
         ),
     ] {
         let mut fins: Option<Vec<Fin>> = None;
@@ -241,8 +254,14 @@ fn flight(c: &mut Criterion) {
                     fins
                 });
                 b.iter_custom(|iterations| {
-                    let start = Instant::now();
+                    let mut elapsed = Duration::ZERO;
                     for _ in 0..iterations {
+                        if cold {
+                            *fins = (0..4)
+                                .map(|k| Fin::new(k, spindle, trajectory, dt))
+                                .collect();
+                        }
+                        let start = Instant::now();
                         std::thread::scope(|scope| {
                             for pair in fins.chunks_mut(2) {
                                 scope.spawn(move || {
@@ -252,8 +271,9 @@ fn flight(c: &mut Criterion) {
                                 });
                             }
                         });
+                        elapsed += start.elapsed();
                     }
-                    start.elapsed()
+                    elapsed
                 })
             },
         );

@@ -23,12 +23,19 @@
 //! only that station is built. Stations are built when the flight first needs them and
 //! kept; the interpolated correction at a Mach number is a function of M alone (not of the
 //! order in which stations were built), so a restored FMU state reproduces it bit for bit.
+//!
+//! The built stations are a cache shared by every clone of a table (an FMU state taken
+//! with `fmi2GetFMUstate`, the trial copy of a step, the simulation
+//! [`crate::coupling::simulation::Simulation::restart`] starts at the same M₀): a station built after a state was saved is not built again when that state
+//! is restored and the flight crosses the same Mach numbers again (a master that retries a
+//! step, a Monte-Carlo campaign that rewinds). Sharing changes no value, only which builds
+//! are spent; the cache belongs to one fin's model (no global state).
 
 use crate::coupling::loads::correction::{CorrectionError, ModalCorrection};
 use crate::coupling::model::aeroelastic::AeroelasticModel;
 use std::collections::BTreeMap;
 use std::ops::Add;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// Spacing Δs of the Mach stations in s = ln √(M² − 1).
 pub const STATION_SPACING: f64 = 0.1;
@@ -53,7 +60,7 @@ pub struct MachStations {
     origin: f64,
     static_temperature: Option<f64>,
     roots: Vec<f64>,
-    stations: BTreeMap<i64, Arc<ModalCorrection>>,
+    stations: Arc<Mutex<BTreeMap<i64, Arc<ModalCorrection>>>>,
 }
 
 impl MachStations {
@@ -72,7 +79,7 @@ impl MachStations {
             origin: mach,
             static_temperature,
             roots: origin.fit.lags.clone(),
-            stations: BTreeMap::from([(0, Arc::new(origin))]),
+            stations: Arc::new(Mutex::new(BTreeMap::from([(0, Arc::new(origin))]))),
         }))
     }
 
@@ -94,7 +101,7 @@ impl MachStations {
 
     /// Stations built so far.
     pub fn built(&self) -> usize {
-        self.stations.len()
+        self.built_stations().len()
     }
 
     /// Mach number of station `i` (station 0 is M₀ itself).
@@ -117,7 +124,7 @@ impl MachStations {
         model: &AeroelasticModel,
         i: i64,
     ) -> Result<Arc<ModalCorrection>, CorrectionError> {
-        if let Some(s) = self.stations.get(&i) {
+        if let Some(s) = self.built_stations().get(&i) {
             return Ok(s.clone());
         }
         let mach = self.station_mach(i);
@@ -128,9 +135,21 @@ impl MachStations {
             Some(&self.roots),
         )?
         .expect("a table exists only for the lifting-surface aerodynamics");
-        let c = Arc::new(c);
-        self.stations.insert(i, c.clone());
-        Ok(c)
+        // (built outside the lock; a clone that built the same station meanwhile built the
+        // same bits)
+        Ok(self
+            .built_stations()
+            .entry(i)
+            .or_insert_with(|| Arc::new(c))
+            .clone())
+    }
+
+    /// The shared map of built stations. A panic while it was held (none is possible: every
+    /// insert is complete) leaves it valid, so a poisoned lock is entered all the same.
+    fn built_stations(&self) -> MutexGuard<'_, BTreeMap<i64, Arc<ModalCorrection>>> {
+        self.stations
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
     /// The stencil's first station i − 1 and the position t = (s − s_i)/Δs of `mach` in
@@ -248,6 +267,26 @@ mod tests {
         let at = table.at(&model, 2.51).unwrap();
         assert_eq!(at.fit, plain.fit);
         assert_eq!(table.built(), 1);
+    }
+
+    /// Clones share the built stations: a station built through a clone (a saved FMU state's
+    /// copy, a step's trial copy) is found built by the original, and the interpolated
+    /// correction is bit for bit the one a table that built it itself gives.
+    #[test]
+    fn clones_share_the_built_stations() {
+        let model = atm();
+        let mut table = MachStations::new(&model, 2.51, None).unwrap().unwrap();
+        let mut saved = table.clone();
+        let mut own = MachStations::new(&model, 2.51, None).unwrap().unwrap();
+        let through_clone = saved.at(&model, 2.6).unwrap();
+        assert_eq!(table.built(), 4);
+        let from_cache = table.at(&model, 2.6).unwrap();
+        assert_eq!(table.built(), 4);
+        assert_eq!(own.built(), 1);
+        let fresh = own.at(&model, 2.6).unwrap();
+        assert_eq!(own.built(), 4);
+        assert_eq!(from_cache.fit, through_clone.fit);
+        assert_eq!(from_cache.fit, fresh.fit);
     }
 
     /// The slope of the interpolation against a central difference of it (at a station, between
