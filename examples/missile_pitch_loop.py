@@ -46,7 +46,8 @@ deflection below about 5 × thickness; the FMU logs a warning once when it is ex
 With free-play (`--freeplay 0.005`, rad, half-width) and no command (`--alpha-cmd 0`) the
 fin rattles in a limit cycle inside the loop; its amplitude (half the peak-to-peak of
 θ − δ over the last 0.3 s) is printed next to the describing-function estimate
-`lco_amplitude` of the FMU and `aerofin lco --q` at the same flight condition.
+`lco_amplitude` of the FMU and `aerofin lco --method describing-function --q` at the same
+flight condition.
 
 Printed and checked:
   * the settling time (2 % band of the step) of the loop against the autopilot's
@@ -294,7 +295,8 @@ def main():
                       f"(limit {STEADY_TOLERANCE:g})")
                 check(rel <= STEADY_TOLERANCE, "fin rotation consistent with the static equilibrium")
             else:
-                cmd = [args.cli, "lco", "--q", repr(args.q), *base]
+                # the describing function, the analysis behind the FMU's lco_amplitude
+                cmd = [args.cli, "lco", "--q", repr(args.q), "--method", "describing-function", *base]
                 lco = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
                 print(f"  aerofin lco at q: {lco}")
     else:
