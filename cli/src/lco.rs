@@ -253,16 +253,20 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         failures: Vec::new(),
         seconds: 0.0,
     };
+    // the shooting solver of both shooting arms
+    let shooting = || {
+        Shooting::new(
+            &model,
+            args.mach,
+            alpha,
+            correction.as_ref(),
+            shooting_params,
+        )
+        .map_err(|e| e.to_string())
+    };
     match (args.q, args.method) {
         (Some(q), LcoMethod::Shooting) => {
-            let solver = Shooting::new(
-                &model,
-                args.mach,
-                alpha,
-                correction.as_ref(),
-                shooting_params,
-            )
-            .map_err(|e| e.to_string())?;
+            let solver = shooting()?;
             let t = Instant::now();
             let o = solver.orbit_at(q, None).map_err(|e| e.to_string())?;
             let mut orbit = Orbit::of(&o, t.elapsed().as_secs_f64());
@@ -288,14 +292,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
             let a = lco_analysis(&model, args.mach, alpha, correction.as_ref(), params)
                 .map_err(|e| e.to_string())?;
             report.q_flutter = a.q_flutter_contact;
-            let solver = Shooting::new(
-                &model,
-                args.mach,
-                alpha,
-                correction.as_ref(),
-                shooting_params,
-            )
-            .map_err(|e| e.to_string())?;
+            let solver = shooting()?;
             for b in a.branches.iter() {
                 let qs: Vec<f64> =
                     b.q.iter()
