@@ -441,8 +441,13 @@ fn flutter_boundary_against_incidence() {
     assert_eq!(results.len(), 6);
 }
 
-/// Flutter q against the number of retained modes (2 to 8, 20 × 44) and the mesh
+/// Flutter q against the number of retained modes (2 to 16, 20 × 44) and the mesh
 /// (10 × 22, 20 × 44, 40 × 88, 6 modes), M 2.51, α 0.5°.
+///
+/// The modes above the flutter frequency respond quasi-statically to the aerodynamic
+/// loads of the coupling modes; leaving them out stiffens the fin aerodynamically, so q_F
+/// falls as modes are added until the quasi-static response is represented (12 modes on
+/// this fin, 2.0–2.1 kHz). The 6-mode default is reported against the 16-mode value.
 #[test]
 fn flutter_against_modes_and_mesh() {
     eprintln!("\nFlutter q against retained modes, 20 × 44, M {MACH}, α {ALPHA_DEG}°");
@@ -451,7 +456,7 @@ fn flutter_against_modes_and_mesh() {
         "modes", "q_F [kPa]", "f [Hz]", "pair", "time"
     );
     let mut by_modes = Vec::new();
-    for n in 2..=8 {
+    for n in 2..=16 {
         let m = model(20, 44, n);
         let t = Instant::now();
         let r = flutter(&m, ALPHA_DEG, FlutterParams::default());
@@ -493,10 +498,14 @@ fn flutter_against_modes_and_mesh() {
         assert_eq!(r.coupling_modes, Some((1, 0)), "{nc}x{ns}");
         by_mesh.push(q);
     }
-    // Modal convergence: from 6 modes on, one more mode moves q_F by less than 1 %.
-    for w in by_modes[4..].windows(2) {
-        assert!((w[1] - w[0]).abs() < 0.01 * w[0], "{by_modes:?}");
+    // Modal convergence: from 12 modes on, one more mode moves q_F by less than 0.1 %;
+    // the 6-mode default's truncation error against 16 modes is printed (docs/validation.md).
+    for w in by_modes[10..].windows(2) {
+        assert!((w[1] - w[0]).abs() < 1e-3 * w[0], "{by_modes:?}");
     }
+    let truncation = by_modes[4] / by_modes[14] - 1.0;
+    eprintln!("6 modes against 16: {:+.2} %", 100.0 * truncation);
+    assert!(truncation > 0.0, "{by_modes:?}");
     // Mesh convergence: the change halves or better under refinement.
     let d1 = (by_mesh[1] - by_mesh[0]).abs();
     let d2 = (by_mesh[2] - by_mesh[1]).abs();
