@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{cb49a745-a8f1-518a-55bf-7384d22e6769}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="2.0" modelName="AeroelasticFin" guid="{7963b4bc-e0af-5f90-f6cf-f4f0150114f9}" description="Supersonic aeroelastic missile fin: Mindlin-Reissner plate finite elements in normal modes, shock-expansion strips with local piston theory, Newmark time marching with strong coupling" version="0.1.0" license="MIT" generationTool="aerofin fmu-build 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="AeroelasticFin" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -323,134 +323,138 @@
       <Real unit="kg.m2" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 59 -->
+    <ScalarVariable name="aero_vectors" valueReference="319" description="Aerodynamic static-correction vectors added to the modes (0: none; at most 2 modes, modes + aero_vectors &lt;= 16)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="16" start="0"/>
+    </ScalarVariable>
+    <!-- index 60 -->
     <ScalarVariable name="solver.piston_order" valueReference="400" description="Order of local piston theory" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="3" start="3"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 61 -->
     <ScalarVariable name="solver.piston_coefficients" valueReference="401" description="Coefficient set of local piston theory" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PistonCoefficients" start="1"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 62 -->
     <ScalarVariable name="solver.formulation" valueReference="402" description="Formulation of the coupled dynamics" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Formulation" start="1"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 63 -->
     <ScalarVariable name="solver.structural_damping" valueReference="403" description="Modal structural damping ratio zeta_s" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="1.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 64 -->
     <ScalarVariable name="solver.dt" valueReference="404" description="Internal time step of the Newmark scheme (0 = T_min/pi^2)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 65 -->
     <ScalarVariable name="solver.coupling_tolerance" valueReference="405" description="Relative tolerance of the strong-coupling iteration" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="1e-10"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 66 -->
     <ScalarVariable name="solver.max_coupling_iterations" valueReference="406" description="Iteration cap of the strong-coupling iteration per sub-step" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" start="50"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 67 -->
     <ScalarVariable name="solver.start_at_equilibrium" valueReference="407" description="Start at the static aeroelastic equilibrium (true) or undeformed (false)" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 68 -->
     <ScalarVariable name="solver.static_temperature" valueReference="408" description="Free-stream static temperature (0 = standard atmosphere at the static pressure)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="K" min="0.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 69 -->
     <ScalarVariable name="solver.initial_modal_velocity" valueReference="409" description="Initial velocity of modal coordinate solver.perturb_mode, for disturbance studies" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/s" start="0.0"/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 70 -->
     <ScalarVariable name="solver.perturb_mode" valueReference="410" description="Mode that receives solver.initial_modal_velocity" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="16" start="1"/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 71 -->
     <ScalarVariable name="solver.aerodynamics" valueReference="411" description="Aerodynamics: SE/LPT with the lifting-surface correction, or strips alone" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Aerodynamics" start="1"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 72 -->
     <ScalarVariable name="solver.lifting_surface_boxes" valueReference="412" description="Mach boxes along the root chord of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact">
       <Integer min="8" max="400" start="24"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 73 -->
     <ScalarVariable name="solver.lag_terms" valueReference="413" description="Lag terms of the rational function approximation of the lifting-surface correction" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="4" start="2"/>
     </ScalarVariable>
-    <!-- index 73 -->
+    <!-- index 74 -->
     <ScalarVariable name="solver.piston_downwash" valueReference="414" description="Steady downwash w0 of local piston theory: 0 (Motion) or the surface inclination" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="PistonDownwash" start="1"/>
     </ScalarVariable>
-    <!-- index 74 -->
+    <!-- index 75 -->
     <ScalarVariable name="solver.reduced_loads_tolerance" valueReference="415" description="0: exact SE/LPT loads in the modal sub-iteration; &gt; 0: the reduced-order cubic load model (at most 8 modes), fitted at a held flight condition, with its measured relative error within this value (e.g. 1e-8), exact outside its trust region" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" max="0.01" start="0.0"/>
     </ScalarVariable>
-    <!-- index 75 -->
+    <!-- index 76 -->
     <ScalarVariable name="f[1]" valueReference="500" description="Natural frequency of structural mode 1 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 76 -->
+    <!-- index 77 -->
     <ScalarVariable name="f[2]" valueReference="501" description="Natural frequency of structural mode 2 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 77 -->
+    <!-- index 78 -->
     <ScalarVariable name="f[3]" valueReference="502" description="Natural frequency of structural mode 3 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 78 -->
+    <!-- index 79 -->
     <ScalarVariable name="f[4]" valueReference="503" description="Natural frequency of structural mode 4 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 79 -->
+    <!-- index 80 -->
     <ScalarVariable name="f[5]" valueReference="504" description="Natural frequency of structural mode 5 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 80 -->
+    <!-- index 81 -->
     <ScalarVariable name="f[6]" valueReference="505" description="Natural frequency of structural mode 6 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 81 -->
+    <!-- index 82 -->
     <ScalarVariable name="f[7]" valueReference="506" description="Natural frequency of structural mode 7 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 82 -->
+    <!-- index 83 -->
     <ScalarVariable name="f[8]" valueReference="507" description="Natural frequency of structural mode 8 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 83 -->
+    <!-- index 84 -->
     <ScalarVariable name="f[9]" valueReference="508" description="Natural frequency of structural mode 9 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 84 -->
+    <!-- index 85 -->
     <ScalarVariable name="f[10]" valueReference="509" description="Natural frequency of structural mode 10 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 85 -->
+    <!-- index 86 -->
     <ScalarVariable name="f[11]" valueReference="510" description="Natural frequency of structural mode 11 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 86 -->
+    <!-- index 87 -->
     <ScalarVariable name="f[12]" valueReference="511" description="Natural frequency of structural mode 12 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 87 -->
+    <!-- index 88 -->
     <ScalarVariable name="f[13]" valueReference="512" description="Natural frequency of structural mode 13 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 88 -->
+    <!-- index 89 -->
     <ScalarVariable name="f[14]" valueReference="513" description="Natural frequency of structural mode 14 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 89 -->
+    <!-- index 90 -->
     <ScalarVariable name="f[15]" valueReference="514" description="Natural frequency of structural mode 15 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 90 -->
+    <!-- index 91 -->
     <ScalarVariable name="f[16]" valueReference="515" description="Natural frequency of structural mode 16 in vacuo (0 beyond the retained modes)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
-    <!-- index 91 -->
+    <!-- index 92 -->
     <ScalarVariable name="mass" valueReference="520" description="Mass of the fin" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg"/>
     </ScalarVariable>
@@ -529,7 +533,6 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
-      <Unknown index="75"/>
       <Unknown index="76"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
@@ -546,6 +549,7 @@
       <Unknown index="89"/>
       <Unknown index="90"/>
       <Unknown index="91"/>
+      <Unknown index="92"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -506,6 +506,39 @@ fn flutter_against_modes_and_mesh() {
     let truncation = by_modes[4] / by_modes[14] - 1.0;
     eprintln!("6 modes against 16: {:+.2} %", 100.0 * truncation);
     assert!(truncation > 0.0, "{by_modes:?}");
+    // The aerodynamic static-correction vectors (fin key `aero_vectors`) carry what the
+    // modes above the sixth add: 6 modes + 1 vector come within 0.5 % of 16 modes, and more
+    // vectors move q_F by less than 0.05 %.
+    eprintln!("\n6 modes + aerodynamic static-correction vectors");
+    let mut with_vectors = Vec::new();
+    for k in 1..=4 {
+        let mut def = *fin(20, 44, 6).definition();
+        def.aero_vectors = k;
+        let strip = AeroSettings {
+            aerodynamics: Aerodynamics::Strip,
+            ..AeroSettings::default()
+        };
+        let m = AeroelasticModel::new(&Fin::new(def).unwrap(), strip).expect("basis");
+        assert_eq!(m.mode_count(), 6 + k);
+        let r = flutter(&m, ALPHA_DEG, FlutterParams::default());
+        let q = r.q_flutter.expect("flutter");
+        let f = m.omega()[6 + k - 1] / (2.0 * std::f64::consts::PI);
+        eprintln!(
+            "6 + {k} | {:9.3} kPa {:8.2} Hz | against 16 modes {:+.2} % | highest vector {f:.0} Hz",
+            q / 1e3,
+            r.frequency_hz.unwrap(),
+            100.0 * (q / by_modes[14] - 1.0)
+        );
+        assert_eq!(r.coupling_modes, Some((1, 0)), "6 + {k}");
+        with_vectors.push(q);
+    }
+    assert!(
+        (with_vectors[0] / by_modes[14] - 1.0).abs() < 5e-3,
+        "{with_vectors:?}"
+    );
+    for q in &with_vectors[1..] {
+        assert!((q / with_vectors[0] - 1.0).abs() < 5e-4, "{with_vectors:?}");
+    }
     // Mesh convergence: the change halves or better under refinement.
     let d1 = (by_mesh[1] - by_mesh[0]).abs();
     let d2 = (by_mesh[2] - by_mesh[1]).abs();

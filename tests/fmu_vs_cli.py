@@ -18,7 +18,8 @@ values for the parameters (the flight condition, the fin, the solver's Δt):
     history is not constant; shorter runs for the linearised and full-order formulations;
 (c) an incidence step given as an FMPy input signal runs, stays finite and moves the loads
     towards `aerofin steady` at the new incidence;
-(d) the FMU's q_flutter / flutter_frequency outputs equal `aerofin flutter --json`.
+(d) the FMU's q_flutter / flutter_frequency outputs equal `aerofin flutter --json`;
+(e) the same with the parameter / fin key `aero_vectors` = 2.
 
 The fin is passed to the CLI as a fin file written from the FMU's parameters, with the
 sweep converted from rad exactly as the FMU converts it (x · (180/π), Rust's
@@ -252,6 +253,21 @@ d_f = rel(rf["flutter_frequency"][0], fl["flutter_frequency_hz"])
 check(f"q_flutter {rf['q_flutter'][0]:.6f} Pa, frequency {rf['flutter_frequency'][0]:.6f} Hz", max(d_q, d_f), 1e-12)
 d_m = rel(rf["flutter_margin"][0], 1.0 - Q / fl["q_flutter"])
 check("flutter_margin = 1 - q/q_flutter", d_m, 1e-12)
+
+# (e) the same with the aerodynamic static-correction vectors (parameter and fin key
+# `aero_vectors`): the FMU builds the same basis as the CLI.
+print("(e) flutter outputs with aero_vectors = 2 vs aerofin flutter")
+fin_av = os.path.join(tmp, "fin_aero_vectors.json")
+with open(fin_av, "w") as f:
+    json.dump({**fin, "aero_vectors": 2}, f)
+rv = fmpy.simulate_fmu(FMU, stop_time=INTERVAL, output_interval=INTERVAL,
+                       start_values={**params, "aero_vectors": 2},
+                       output=["q_flutter", "flutter_frequency", "x[8]"])
+fv = json.loads(cli("flutter", "--mach", repr(MACH), "--alpha", repr(ALPHA_DEG), "--fin", fin_av, "--json"))
+d_v = max(rel(rv["q_flutter"][0], fv["q_flutter"]), rel(rv["flutter_frequency"][0], fv["flutter_frequency_hz"]))
+check(f"q_flutter {rv['q_flutter'][0]:.6f} Pa (6 modes: {rf['q_flutter'][0]:.6f} Pa), 8 vectors", d_v, 1e-12)
+if not rv["q_flutter"][0] < rf["q_flutter"][0]:
+    failures.append("aero_vectors lowers q_flutter")
 
 print(f"summary: (a) {a_eq:.3e} equilibrium, {a_rigid:.3e} rigid; (b) "
       + ", ".join(f"{k} {v:.3e}" for k, v in b.items())

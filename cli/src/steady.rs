@@ -35,6 +35,9 @@ struct ModesReport {
     dof: usize,
     /// "clamped" or "spindle".
     mount: MountKind,
+    /// Aerodynamic static-correction vectors in the basis (fin key `aero_vectors`; their
+    /// frequencies are Ritz values, not natural frequencies).
+    aero_vectors: usize,
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     spindle: Option<SpindleReport>,
 }
@@ -127,6 +130,7 @@ pub fn modes(args: &ModesArgs) -> Result<(), String> {
         mass_kg: s.total_mass,
         dof: s.dof_count(),
         mount: fin.definition().mount.kind,
+        aero_vectors: model.modes.load_corrections,
         spindle,
     };
     if let Some(path) = &args.plot {
@@ -146,6 +150,13 @@ fn modes_text(fin: &Fin, report: &ModesReport) -> String {
         "fin mass: {:.5} kg   mesh {} x {} ({} DOF)\n",
         report.mass_kg, m.chordwise, m.spanwise, report.dof
     );
+    if report.aero_vectors > 0 {
+        s += &format!(
+            "basis: {} vectors, {} of them aerodynamic static-correction vectors (aero_vectors; Rayleigh-Ritz: the frequencies are Ritz values)\n",
+            report.frequencies_hz.len(),
+            report.aero_vectors
+        );
+    }
     let Some(sp) = &report.spindle else {
         s += "mount: clamped\nmode   frequency [Hz]\n";
         for (k, f) in report.frequencies_hz.iter().enumerate() {

@@ -141,6 +141,11 @@ pub struct FinDefinition {
     pub mesh: MeshDensity,
     /// Number of retained normal modes.
     pub modes: usize,
+    /// Aerodynamic static-correction vectors added to the modes (0: none; at most
+    /// 2 `modes` and `modes + aero_vectors` ≤ [`MAX_MODES`]): the static responses to the aerodynamic
+    /// loads of the lowest modes, in the order: mode 1's displacement load, its velocity
+    /// load, mode 2's, … (`crate::coupling::model::aerodynamic_corrections`).
+    pub aero_vectors: usize,
     pub hinge: Hinge,
     /// Root mount (default clamped).
     pub mount: Mount,
@@ -196,6 +201,7 @@ impl Default for FinDefinition {
             material: Material::default(),
             mesh: MeshDensity::default(),
             modes: 6,
+            aero_vectors: 0,
             hinge: Hinge::default(),
             mount: Mount::default(),
         }
@@ -418,6 +424,12 @@ impl Fin {
             });
         }
         count_in_range("modes", def.modes, 1, MAX_MODES)?;
+        count_in_range(
+            "aero_vectors",
+            def.aero_vectors,
+            0,
+            (MAX_MODES - def.modes).min(2 * def.modes),
+        )?;
         in_range(
             "hinge.x_root",
             def.hinge.x_root,
@@ -729,6 +741,10 @@ mod tests {
             ("mesh.spanwise", Box::new(|d| d.mesh.spanwise = 100_000)),
             ("modes", Box::new(|d| d.modes = 0)),
             ("modes", Box::new(|d| d.modes = MAX_MODES + 1)),
+            (
+                "aero_vectors",
+                Box::new(|d| d.aero_vectors = MAX_MODES - d.modes + 1),
+            ),
             ("hinge.x_root", Box::new(|d| d.hinge.x_root = 0.2)),
             ("hinge.x_root", Box::new(|d| d.hinge.x_root = f64::NAN)),
             (
@@ -1056,6 +1072,6 @@ mod tests {
                 keys += 1;
             }
         }
-        assert_eq!(keys, 15);
+        assert_eq!(keys, 16);
     }
 }

@@ -195,6 +195,7 @@ impl FinModel {
                 spanwise: count(vr::MESH_SPANWISE),
             },
             modes: count(vr::MODES),
+            aero_vectors: count(vr::AERO_VECTORS),
             hinge: Hinge {
                 x_root: self.real(vr::HINGE_X_ROOT),
             },

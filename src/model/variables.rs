@@ -105,6 +105,8 @@ pub mod vr {
     pub const FREEPLAY: ValueReference = 317;
     /// Parameter `mount.spindle_inertia`.
     pub const SPINDLE_INERTIA: ValueReference = 318;
+    /// Parameter `aero_vectors` (Integer).
+    pub const AERO_VECTORS: ValueReference = 319;
 
     /// Parameter `solver.piston_order` (Integer).
     pub const PISTON_ORDER: ValueReference = 400;
@@ -604,6 +606,14 @@ pub static VARIABLES: &[Variable] = &[
     .parameter(Start::Real(0.0))
     .unit("kg.m2")
     .min(0.0),
+    Variable::integer(
+        "aero_vectors",
+        vr::AERO_VECTORS,
+        "Aerodynamic static-correction vectors added to the modes (0: none; at most 2 modes, modes + aero_vectors <= 16)",
+    )
+    .parameter(Start::Integer(0))
+    .min(0.0)
+    .max(MAX_MODES as f64),
     // ---- solver settings ----
     Variable::integer(
         "solver.piston_order",

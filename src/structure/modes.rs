@@ -52,7 +52,7 @@
 use super::assembly::StructuralModel;
 use super::lanczos::{dot, largest_eigenpairs, LanczosError, LanczosParams};
 use super::sparse::{FactorError, SpdFactor, SymmetricMatrix};
-use super::static_correction::{append_krylov_vectors, ritz_split};
+use super::static_correction::{append_krylov_vectors, append_load_corrections, ritz_split};
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::fmt;
@@ -116,6 +116,9 @@ pub struct NormalModes {
     pub pitch: Vec<f64>,
     /// Actuator stiffness k_θ \[N·m/rad\] the basis was built with (0 for the clamped fin).
     pub hinge_stiffness: f64,
+    /// Static-correction vectors of given loads in the basis
+    /// ([`NormalModes::with_load_corrections`]); 0 for the basis of [`NormalModes::new`].
+    pub load_corrections: usize,
 }
 
 /// Why the modes could not be computed.
@@ -123,6 +126,10 @@ pub struct NormalModes {
 pub enum ModesError {
     Factor(FactorError),
     Lanczos(LanczosError),
+    /// The aerodynamic loads that define the static-correction vectors of fin key
+    /// `aero_vectors` could not be evaluated (the undeformed fin is outside the
+    /// shock-expansion envelope at their reference condition).
+    AerodynamicCorrection,
     /// A mode failed the residual check.
     Residual {
         mode: usize,
@@ -136,6 +143,10 @@ impl fmt::Display for ModesError {
         match *self {
             ModesError::Factor(e) => write!(f, "normal modes: stiffness factorisation failed: {e}"),
             ModesError::Lanczos(e) => write!(f, "normal modes: {e}"),
+            ModesError::AerodynamicCorrection => write!(
+                f,
+                "normal modes: the aerodynamic loads of `aero_vectors` cannot be evaluated at their reference condition (M 2.5, alpha 0: a detached leading-edge shock on the undeformed fin); set `aero_vectors` to 0"
+            ),
             ModesError::Residual {
                 mode,
                 residual,
@@ -230,6 +241,56 @@ impl NormalModes {
             basis,
             pitch,
             hinge_stiffness,
+            load_corrections: 0,
+        })
+    }
+
+    /// The basis augmented by the static-correction vectors K⁻¹ b of `loads` (column-major,
+    /// one per DOF row; K the contact stiffness on a spindle), each M-orthonormalised
+    /// against the vectors so far ([`append_load_corrections`]), and the whole combined by
+    /// Rayleigh–Ritz in (K, M): the vectors that come out are mass-normalised with Ritz
+    /// frequencies, ascending. A load whose response the basis already holds adds no
+    /// vector. The residuals are reported, not checked (the vectors are not eigenvectors).
+    pub fn with_load_corrections(
+        &self,
+        model: &StructuralModel,
+        loads: &[f64],
+    ) -> Result<Self, ModesError> {
+        let n = self.dof;
+        let kc = StateStiffness::new(model, HingeState::Contact, 0.0);
+        let mut factor = SpdFactor::new(&kc.assembled).map_err(ModesError::Factor)?;
+        let mut basis = self.shapes.clone();
+        let added =
+            append_load_corrections(&mut basis, kc.mass, |b| factor.solve_in_place(b), loads);
+        let count = basis.len() / n;
+        let mut shapes = vec![0.0; n * count];
+        let mut omega = vec![0.0; count];
+        let mut ay = vec![0.0; basis.len()];
+        for (col, out) in basis.chunks_exact(n).zip(ay.chunks_exact_mut(n)) {
+            kc.apply(col, out);
+        }
+        if rayleigh_ritz(&kc, &basis, &ay, &mut shapes, &mut omega).is_none() {
+            // (M-orthonormal columns: Yᵀ M Y = I to rounding, never singular)
+            return Ok(self.clone());
+        }
+        let residuals = residuals_of(&kc, &mut factor, &omega, &shapes);
+        for phi in shapes.chunks_exact_mut(n) {
+            let sign = mode_sign(model, phi);
+            phi.iter_mut().for_each(|p| *p *= sign);
+        }
+        let pitch = model
+            .pitch_dof
+            .map(|p| shapes.chunks_exact(n).map(|phi| phi[p]).collect())
+            .unwrap_or_default();
+        Ok(Self {
+            omega,
+            shapes,
+            dof: n,
+            residuals,
+            basis: self.basis,
+            pitch,
+            hinge_stiffness: self.hinge_stiffness,
+            load_corrections: self.load_corrections + added,
         })
     }
 
@@ -753,6 +814,57 @@ mod tests {
 
     fn relative(a: f64, b: f64) -> f64 {
         (a - b) / b
+    }
+
+    /// Static-correction vectors of loads: for the clamped fin the eigenvectors are
+    /// K-orthogonal to anything M-orthogonal to them, so Rayleigh–Ritz returns the modes
+    /// unchanged (to 1e−9 in frequency) and the new vectors above them; every vector is
+    /// M-orthonormal; a load whose static response the basis holds (M φ_1, response φ_1/ω_1²)
+    /// adds none; the new Ritz frequency lies above the retained modes'.
+    #[test]
+    fn load_corrections_keep_the_modes_and_add_independent_vectors() {
+        let mut def = FinDefinition::default();
+        def.mesh.chordwise = 10;
+        def.mesh.spanwise = 12;
+        def.modes = 4;
+        let (model, modes) = modes_of(def);
+        let n = modes.dof;
+        let mut loads = Vec::new();
+        // a load on every third DOF, and M φ_1
+        let uniform: Vec<f64> = (0..n)
+            .map(|r| {
+                if model.mass[r] > 0.0 && r % 3 == 0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        loads.extend(&uniform);
+        loads.extend(modes.shape(0).iter().zip(&model.mass).map(|(p, m)| p * m));
+        let augmented = modes.with_load_corrections(&model, &loads).unwrap();
+        assert_eq!(augmented.count(), 5);
+        assert_eq!(augmented.load_corrections, 1);
+        for k in 0..4 {
+            assert!(
+                relative(augmented.omega[k], modes.omega[k]).abs() < 1e-9,
+                "mode {k}"
+            );
+        }
+        assert!(augmented.omega[4] > modes.omega[3]);
+        for i in 0..5 {
+            for j in 0..5 {
+                let mij: f64 = augmented
+                    .shape(i)
+                    .iter()
+                    .zip(augmented.shape(j))
+                    .zip(&model.mass)
+                    .map(|((a, b), m)| a * b * m)
+                    .sum();
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((mij - expected).abs() < 1e-9, "({i}, {j}): {mij}");
+            }
+        }
     }
 
     /// k_θ → ∞: the spindle's contact modes tend to the clamped fin's (reference: the

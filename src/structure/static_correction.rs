@@ -45,6 +45,30 @@ pub fn ritz_split(
 /// the sequence stops.
 pub const KRYLOV_INDEPENDENCE: f64 = 1e-10;
 
+/// M-orthonormalises `v` against the columns of `basis` (two Gram–Schmidt passes) and
+/// appends it, unless what is left is below [`KRYLOV_INDEPENDENCE`] of its M-norm (the
+/// basis already holds it to within rounding) or not finite. Returns whether it was
+/// appended.
+fn append_orthonormalised(basis: &mut Vec<f64>, mass: &[f64], v: &mut [f64]) -> bool {
+    let n = mass.len();
+    let m_dot = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter().zip(b).zip(mass).map(|((a, b), m)| a * b * m).sum()
+    };
+    let norm = m_dot(v, v).sqrt();
+    for _ in 0..2 {
+        for col in basis.chunks_exact(n) {
+            let c = m_dot(col, v);
+            v.iter_mut().zip(col).for_each(|(v, p)| *v -= c * p);
+        }
+    }
+    let left = m_dot(v, v).sqrt();
+    if !(left.is_finite() && left >= KRYLOV_INDEPENDENCE * norm) {
+        return false;
+    }
+    basis.extend(v.iter().map(|v| v / left));
+    true
+}
+
 /// Appends up to `count` vectors v_{j+1} = A⁻¹ M v_j, v_0 the last column of `basis`
 /// (column-major, `mass.len()` rows, M-orthonormal columns), each M-orthonormalised by two
 /// Gram–Schmidt passes against every column. `solve` overwrites its argument b with A⁻¹ b.
@@ -57,9 +81,6 @@ pub fn append_krylov_vectors(
     count: usize,
 ) -> usize {
     let n = mass.len();
-    let m_dot = |a: &[f64], b: &[f64]| -> f64 {
-        a.iter().zip(b).zip(mass).map(|((a, b), m)| a * b * m).sum()
-    };
     let mut added = 0;
     let mut v = vec![0.0; n];
     while added < count && basis.len() >= n {
@@ -69,19 +90,37 @@ pub fn append_krylov_vectors(
             .zip(mass)
             .for_each(|((v, l), m)| *v = l * m);
         solve(&mut v);
-        let norm = m_dot(&v, &v).sqrt();
-        for _ in 0..2 {
-            for col in basis.chunks_exact(n) {
-                let c = m_dot(col, &v);
-                v.iter_mut().zip(col).for_each(|(v, p)| *v -= c * p);
-            }
-        }
-        let left = m_dot(&v, &v).sqrt();
-        if !(left.is_finite() && left >= KRYLOV_INDEPENDENCE * norm) {
+        if !append_orthonormalised(basis, mass, &mut v) {
             break;
         }
-        basis.extend(v.iter().map(|v| v / left));
         added += 1;
+    }
+    added
+}
+
+/// Appends the static-correction (residual-flexibility) vectors of given loads: for each
+/// load b (column-major in `loads`, `mass.len()` rows) the static response A⁻¹ b,
+/// M-orthonormalised against every column so far. What a truncated basis leaves out of
+/// the response to a load is its static part from the modes above it (the
+/// mode-acceleration argument: those modes respond quasi-statically to loads well below
+/// their frequencies; Bathe, *Finite Element Procedures*, 2nd ed., §9.3.3; MSC NASTRAN's
+/// residual vectors, RESVEC); the vector keeps exactly that part. `solve` overwrites its
+/// argument b with A⁻¹ b. Returns the number appended: a load whose response the basis
+/// already holds (to within [`KRYLOV_INDEPENDENCE`]) adds none.
+pub fn append_load_corrections(
+    basis: &mut Vec<f64>,
+    mass: &[f64],
+    mut solve: impl FnMut(&mut [f64]),
+    loads: &[f64],
+) -> usize {
+    let n = mass.len();
+    let mut added = 0;
+    for b in loads.chunks_exact(n) {
+        let mut v = b.to_vec();
+        solve(&mut v);
+        if append_orthonormalised(basis, mass, &mut v) {
+            added += 1;
+        }
     }
     added
 }

@@ -11,6 +11,7 @@ use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroModel, AeroSettings, AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::coupling::model::actuator::{Contact, DeadZone};
+use crate::coupling::model::aerodynamic_corrections::load_vectors;
 use crate::geometry::Fin;
 use crate::structure::assembly::StructuralModel;
 use crate::structure::modes::{ModesError, NormalModes};
@@ -115,9 +116,15 @@ impl AeroelasticModel {
     /// Builds the structural model, its lowest `fin.modes` modes and the aerodynamic model.
     pub fn new(fin: &Fin, settings: AeroSettings) -> Result<Self, ModesError> {
         let structure = StructuralModel::new(fin);
-        let n = fin.definition().modes;
-        let modes = NormalModes::new(&structure, n)?;
+        let mut modes = NormalModes::new(&structure, fin.definition().modes)?;
         let aero = AeroModel::new(fin, &structure, settings);
+        let corrections = fin.definition().aero_vectors;
+        if corrections > 0 {
+            let loads = load_vectors(&structure, &modes, &aero, corrections)
+                .map_err(|_| ModesError::AerodynamicCorrection)?;
+            modes = modes.with_load_corrections(&structure, &loads)?;
+        }
+        let n = modes.count();
         let mesh = &structure.mesh;
         let mut phi_w = vec![0.0; mesh.node_count() * n];
         for node in 0..mesh.node_count() {
