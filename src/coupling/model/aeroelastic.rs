@@ -113,7 +113,9 @@ pub struct ModalWorkspace<T> {
 }
 
 impl AeroelasticModel {
-    /// Builds the structural model, its lowest `fin.modes` modes and the aerodynamic model.
+    /// Builds the structural model, its lowest `fin.modes` modes (with `fin.aero_vectors`
+    /// aerodynamic static-correction vectors, [`super::aerodynamic_corrections`]) and the
+    /// aerodynamic model.
     pub fn new(fin: &Fin, settings: AeroSettings) -> Result<Self, ModesError> {
         let structure = StructuralModel::new(fin);
         let mut modes = NormalModes::new(&structure, fin.definition().modes)?;
