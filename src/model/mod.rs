@@ -598,7 +598,9 @@ impl CoSimModel for FinModel {
                         _ => ModelError::discard(message),
                     }
                 })?;
-                self.outputs = Some(sim.outputs());
+                let mut outputs = self.outputs.take().unwrap_or_else(|| sim.outputs());
+                sim.outputs_into(&mut outputs);
+                self.outputs = Some(outputs);
                 self.flutter = None;
             } else if r == vr::MACH && value <= 1.0 {
                 return Err(ModelError::error(format!(
@@ -653,7 +655,9 @@ impl CoSimModel for FinModel {
                 _ => ModelError::discard(message),
             }));
         }
-        self.outputs = Some(sim.outputs());
+        let mut outputs = self.outputs.take().unwrap_or_else(|| sim.outputs());
+        sim.outputs_into(&mut outputs);
+        self.outputs = Some(outputs);
         self.flutter = None;
         for (i, &r) in vrs.iter().enumerate() {
             if let Some(slot) = self.slot(r) {
@@ -855,7 +859,9 @@ impl CoSimModel for FinModel {
         if fitted(sim) && !before {
             log_reduced_loads(sim, log);
         }
-        let outputs = sim.outputs();
+        // (into the previous outputs' buffers: a step allocates nothing)
+        let mut outputs = self.outputs.take().unwrap_or_else(|| sim.outputs());
+        sim.outputs_into(&mut outputs);
         self.check_validity(&outputs, log);
         self.outputs = Some(outputs);
         Ok(())

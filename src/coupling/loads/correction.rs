@@ -357,6 +357,24 @@ pub struct CorrectionOperators {
 }
 
 impl CorrectionOperators {
+    /// Makes `self` equal to `other`, reusing its buffers (no allocation when they hold
+    /// `other`'s lengths already).
+    pub fn copy_from(&mut self, other: &CorrectionOperators) {
+        self.modes = other.modes;
+        self.stiffness.clone_from(&other.stiffness);
+        self.damping.clone_from(&other.damping);
+        self.mass.clone_from(&other.mass);
+        self.incidence.clone_from(&other.incidence);
+        if self.lags.len() == other.lags.len() {
+            for ((l, a), (lo, ao)) in self.lags.iter_mut().zip(&other.lags) {
+                *l = *lo;
+                a.clone_from(ao);
+            }
+        } else {
+            self.lags.clone_from(&other.lags);
+        }
+    }
+
     /// Number of lag terms L.
     pub fn lag_count(&self) -> usize {
         self.lags.len()

@@ -67,7 +67,23 @@ struct DenseLu {
     regular: bool,
 }
 
+/// `dst` made equal to `src`: by `copy` where both hold a value, else by a clone.
+fn copy_option<T: Clone>(dst: &mut Option<T>, src: &Option<T>, copy: impl FnOnce(&mut T, &T)) {
+    match (dst.as_mut(), src) {
+        (Some(d), Some(s)) => copy(d, s),
+        _ => *dst = src.clone(),
+    }
+}
+
 impl DenseLu {
+    /// Makes `self` equal to `other`, reusing its buffers.
+    fn copy_from(&mut self, other: &DenseLu) {
+        self.n = other.n;
+        self.lu.clone_from(&other.lu);
+        self.pivot.clone_from(&other.pivot);
+        self.regular = other.regular;
+    }
+
     fn new(n: usize) -> Self {
         Self {
             n,
@@ -143,6 +159,15 @@ struct NewtonMatrices {
     gap: Option<DenseLu>,
 }
 
+impl NewtonMatrices {
+    /// Makes `self` equal to `other`, reusing its buffers.
+    fn copy_from(&mut self, other: &NewtonMatrices) {
+        self.dt = other.dt;
+        self.contact.copy_from(&other.contact);
+        copy_option(&mut self.gap, &other.gap, DenseLu::copy_from);
+    }
+}
+
 /// The dual-number workspace of the Jacobian refreshes: scratch whose contents never
 /// outlive a refresh, so a clone starts without one (the stepper is cloned for every
 /// transactional step and input change; the workspace is ~9× the size of the f64 one).
@@ -207,6 +232,52 @@ pub struct LoadEvaluations {
 }
 
 impl ModalNewmark {
+    /// Makes `self` a copy of `other`, as `other.clone()` would be, reusing its buffers: no
+    /// allocation when `self` is already a copy of a stepper of the same model at the same
+    /// kind of flight condition (the transactional step of
+    /// [`crate::coupling::simulation::Simulation::advance`] tries each step on such a copy).
+    /// The load workspaces are scratch that no step reads before writing, and are kept.
+    pub fn copy_from(&mut self, other: &ModalNewmark) {
+        self.params = other.params;
+        self.c.clone_from(&other.c);
+        self.k.clone_from(&other.k);
+        copy_option(&mut self.mount, &other.mount, |a, b| {
+            a.pitch.clone_from(&b.pitch);
+            a.actuator = b.actuator;
+            a.damping = b.damping;
+        });
+        self.delta = other.delta;
+        copy_option(&mut self.jacobians, &other.jacobians, |a, b| {
+            a.0.clone_from(&b.0);
+            a.1.clone_from(&b.1);
+        });
+        copy_option(
+            &mut self.correction,
+            &other.correction,
+            CorrectionOperators::copy_from,
+        );
+        self.newton.copy_from(&other.newton);
+        self.split.copy_from(&other.split);
+        self.matrix.clone_from(&other.matrix);
+        self.step_derivative.clone_from(&other.step_derivative);
+        self.next.copy_from(&other.next);
+        self.saved.copy_from(&other.saved);
+        self.residual.clone_from(&other.residual);
+        self.start_force.clone_from(&other.start_force);
+        self.force.clone_from(&other.force);
+        self.rate = other.rate;
+        let same_reduced = match (&self.reduced, &other.reduced) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if !same_reduced {
+            self.reduced = other.reduced.clone();
+            self.reduced_scratch = other.reduced_scratch.clone();
+        }
+        self.evaluations = other.evaluations;
+    }
+
     /// A stepper; `jacobians` = (K_a, C_a) row-major n × n for the quasi-Newton matrix,
     /// `None` for the structural fixed point.
     pub fn new(

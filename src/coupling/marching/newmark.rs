@@ -116,6 +116,15 @@ impl State {
             lag: vec![0.0; lags],
         }
     }
+
+    /// Makes `self` equal to `other`, reusing its buffers (no allocation when they hold
+    /// `other`'s lengths already).
+    pub fn copy_from(&mut self, other: &State) {
+        self.u.clone_from(&other.u);
+        self.v.clone_from(&other.v);
+        self.a.clone_from(&other.a);
+        self.lag.clone_from(&other.lag);
+    }
 }
 
 /// Newmark kinematics of one coordinate: (u⁺, v⁺) from (u, v, a) and the new acceleration,

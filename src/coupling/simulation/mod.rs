@@ -272,6 +272,31 @@ enum Stepper {
     Linear(LtiStepper),
 }
 
+impl Stepper {
+    /// Makes `self` a copy of `other`; without allocation for two modal steppers of the
+    /// same simulation ([`ModalNewmark::copy_from`]).
+    fn copy_from(&mut self, other: &Stepper) {
+        if let (Stepper::Modal(a), Stepper::Modal(b)) = (&mut *self, other) {
+            a.copy_from(b);
+        } else {
+            *self = other.clone();
+        }
+    }
+}
+
+/// Scratch of the transactional step: the state and stepper that [`Simulation::advance`]
+/// tries a communication step on, kept from step to step so that their buffers are reused
+/// (a step then allocates nothing). Its contents never outlive a step: a clone of the
+/// simulation (a saved FMU state) starts without it.
+#[derive(Debug, Default)]
+struct Spare(Option<Box<(State, Stepper)>>);
+
+impl Clone for Spare {
+    fn clone(&self) -> Self {
+        Self(None)
+    }
+}
+
 /// A running simulation.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -300,6 +325,8 @@ pub struct Simulation {
     stations: Option<MachStations>,
     /// When to fit the reduced-order load model, and what was fitted.
     reduced: ReducedLoads,
+    /// Scratch of the transactional step.
+    spare: Spare,
 }
 
 /// Exact load evaluations that one fit of the reduced-order load model of `n` modes makes
@@ -632,6 +659,7 @@ impl Simulation {
             correction,
             stations,
             reduced,
+            spare: Spare::default(),
         })
     }
 
@@ -679,6 +707,8 @@ impl Simulation {
         if !trial.outputs().is_finite() {
             return Err(SimulationError::NonFiniteOutputs { time: trial.time });
         }
+        // (the step's scratch stays with the simulation)
+        trial.spare = std::mem::take(&mut self.spare);
         *self = trial;
         Ok(())
     }
@@ -832,10 +862,25 @@ impl Simulation {
                 range: "(0, inf) s",
             });
         }
+        let mut spare = match self.spare.0.take() {
+            Some(mut spare) => {
+                spare.0.copy_from(&self.state);
+                spare.1.copy_from(&self.stepper);
+                spare
+            }
+            None => Box::new((self.state.clone(), self.stepper.clone())),
+        };
+        let result = self.advance_on(h, &mut spare);
+        self.spare.0 = Some(spare);
+        result
+    }
+
+    /// [`Simulation::advance`] on `spare`, a copy of the state and stepper: swapped in when
+    /// the step succeeds (the previous ones are left in `spare`).
+    fn advance_on(&mut self, h: f64, spare: &mut (State, Stepper)) -> Result<(), SimulationError> {
         let steps = (h / self.dt * (1.0 - 1e-12)).ceil().max(1.0) as usize;
         let sub = h / steps as f64;
-        let mut trial_state = self.state.clone();
-        let mut trial_stepper = self.stepper.clone();
+        let (trial_state, trial_stepper) = (&mut spare.0, &mut spare.1);
         let mut resultants = self.resultants;
         let t0 = self.time;
         for s in 0..steps {
@@ -843,9 +888,9 @@ impl Simulation {
                 time: t0 + s as f64 * sub,
                 error,
             };
-            match &mut trial_stepper {
+            match &mut *trial_stepper {
                 Stepper::Modal(m) => {
-                    resultants = modal_step(&self.model, &self.fs, m, &mut trial_state, sub, 0)
+                    resultants = modal_step(&self.model, &self.fs, m, trial_state, sub, 0)
                         .map_err(|(offset, error)| SimulationError::Step {
                             time: t0 + s as f64 * sub + offset,
                             error,
@@ -855,10 +900,7 @@ impl Simulation {
                     if f.params.dt != sub {
                         f.set_dt(&self.model, sub).map_err(fail)?;
                     }
-                    resultants = f
-                        .step(&self.model, &self.fs, &mut trial_state)
-                        .map_err(fail)?
-                        .1;
+                    resultants = f.step(&self.model, &self.fs, trial_state).map_err(fail)?.1;
                 }
                 Stepper::Linear(l) => {
                     if l.dt != sub {
@@ -887,29 +929,29 @@ impl Simulation {
                 }
             }
         }
-        if let Stepper::Linear(_) = trial_stepper {
-            resultants = self
-                .linear_resultants(&trial_stepper, &trial_state)
-                .map_err(|e| match e {
-                    SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)) => {
-                        SimulationError::Step {
-                            time: t0 + h,
-                            error: StepError::Aerodynamics(e),
+        if let Stepper::Linear(_) = *trial_stepper {
+            resultants =
+                self.linear_resultants(trial_stepper, trial_state)
+                    .map_err(|e| match e {
+                        SimulationError::Equilibrium(EquilibriumError::Aerodynamics(e)) => {
+                            SimulationError::Step {
+                                time: t0 + h,
+                                error: StepError::Aerodynamics(e),
+                            }
                         }
-                    }
-                    e => e,
-                })?;
+                        e => e,
+                    })?;
         }
         // Commit only outputs that are all finite (a response can overflow in the outputs
         // before the state: the coefficients divide by q, the twist by the chord).
-        let previous = (
-            std::mem::replace(&mut self.state, trial_state),
-            std::mem::replace(&mut self.stepper, trial_stepper),
-            std::mem::replace(&mut self.resultants, resultants),
-        );
+        std::mem::swap(&mut self.state, trial_state);
+        std::mem::swap(&mut self.stepper, trial_stepper);
+        let previous = std::mem::replace(&mut self.resultants, resultants);
         self.time = t0 + h;
-        if !self.outputs().is_finite() {
-            (self.state, self.stepper, self.resultants) = previous;
+        if !self.outputs_are_finite() {
+            std::mem::swap(&mut self.state, trial_state);
+            std::mem::swap(&mut self.stepper, trial_stepper);
+            self.resultants = previous;
             self.time = t0;
             return Err(SimulationError::Step {
                 time: t0 + h,
@@ -983,7 +1025,43 @@ impl Simulation {
 
     /// The outputs at the current time.
     pub fn outputs(&self) -> Outputs {
-        let x = self.modal_displacements();
+        let mut out = self.scalar_outputs();
+        self.modal_coordinates_into(&mut out.x);
+        out
+    }
+
+    /// The outputs at the current time into `out`, reusing its buffer of modal coordinates
+    /// (no allocation in the modal formulations once it holds them).
+    pub fn outputs_into(&self, out: &mut Outputs) {
+        let mut x = std::mem::take(&mut out.x);
+        self.modal_coordinates_into(&mut x);
+        *out = self.scalar_outputs();
+        out.x = x;
+    }
+
+    /// Whether every output at the current time is finite ([`Outputs::is_finite`]), without
+    /// forming the modal coordinates.
+    fn outputs_are_finite(&self) -> bool {
+        self.scalar_outputs().is_finite()
+            && match self.stepper {
+                Stepper::Full(_) => modal_coordinates(&self.model, &self.state.u)
+                    .iter()
+                    .all(|v| v.is_finite()),
+                _ => self.state.u.iter().all(|v| v.is_finite()),
+            }
+    }
+
+    /// The modal coordinates of the current state into `x`.
+    fn modal_coordinates_into(&self, x: &mut Vec<f64>) {
+        x.clear();
+        match self.stepper {
+            Stepper::Full(_) => x.extend(modal_coordinates(&self.model, &self.state.u)),
+            _ => x.extend_from_slice(&self.state.u),
+        }
+    }
+
+    /// The outputs at the current time with an empty `x`.
+    fn scalar_outputs(&self) -> Outputs {
         let (theta, rate) = match (&self.stepper, self.model.structure.pitch_dof) {
             (Stepper::Full(_), Some(p)) => (self.state.u[p], self.state.v[p]),
             _ => (
@@ -1011,7 +1089,7 @@ impl Simulation {
                     twist: ((w(le) - w(te)) / chord).atan(),
                 }
             }
-            _ => self.model.tip_response(&x),
+            _ => self.model.tip_response(&self.state.u),
         };
         Outputs {
             time: self.time,
@@ -1023,7 +1101,7 @@ impl Simulation {
             coefficients: self.model.aero.coefficients(&self.fs, &self.resultants),
             fin_rotation: theta,
             actuator_moment,
-            x,
+            x: Vec::new(),
         }
     }
 }
@@ -1114,5 +1192,38 @@ mod tests {
             assert_eq!(restarted.outputs(), fresh.outputs(), "M {mach}");
             assert_eq!(restarted.state.v, fresh.state.v, "M {mach}");
         }
+    }
+
+    /// The transactional step on the reused scratch ([`ModalNewmark::copy_from`]) is the
+    /// step on a fresh clone, bit for bit: two simulations through the same moving inputs,
+    /// one of them losing its scratch before every step; and a failed step (a detached
+    /// shock at a large incidence) leaves the simulation as it was.
+    #[test]
+    fn the_reused_scratch_steps_as_a_clone() {
+        let settings = SimulationSettings {
+            initial_modal_velocity: 0.5,
+            ..SimulationSettings::default()
+        };
+        let start = Inputs::new(2.51, 60e3, 0.01);
+        let mut reused = Simulation::with_model(Arc::new(small_model(4)), settings, start).unwrap();
+        let mut cloned = reused.clone();
+        for k in 0..40 {
+            let t = k as f64 * 1e-3;
+            let inputs = Inputs::new(2.51 + 0.01 * t, 60e3 + 1e5 * t, 0.01 + 0.2 * t);
+            reused.set_inputs(inputs).unwrap();
+            cloned.set_inputs(inputs).unwrap();
+            cloned.spare = Spare::default();
+            reused.advance(1e-3).unwrap();
+            cloned.advance(1e-3).unwrap();
+            assert_eq!(reused.outputs(), cloned.outputs(), "step {k}");
+            assert_eq!(reused.state, cloned.state, "step {k}");
+        }
+        let before = (reused.outputs(), reused.state.clone());
+        let mut failing = reused.clone();
+        failing.spare = std::mem::take(&mut reused.spare);
+        failing.fs.mach = 1.05;
+        assert!(failing.advance(1e-3).is_err());
+        failing.fs = reused.fs;
+        assert_eq!((failing.outputs(), failing.state.clone()), before);
     }
 }
