@@ -129,7 +129,10 @@ pub enum ModesError {
     /// The aerodynamic loads that define the static-correction vectors of fin key
     /// `aero_vectors` could not be evaluated (the undeformed fin is outside the
     /// shock-expansion envelope at their reference condition).
-    AerodynamicCorrection,
+    AerodynamicCorrection {
+        /// Mach number of the reference condition (α = 0).
+        mach: f64,
+    },
     /// A mode failed the residual check.
     Residual {
         mode: usize,
@@ -143,9 +146,9 @@ impl fmt::Display for ModesError {
         match *self {
             ModesError::Factor(e) => write!(f, "normal modes: stiffness factorisation failed: {e}"),
             ModesError::Lanczos(e) => write!(f, "normal modes: {e}"),
-            ModesError::AerodynamicCorrection => write!(
+            ModesError::AerodynamicCorrection { mach } => write!(
                 f,
-                "normal modes: the aerodynamic loads of `aero_vectors` cannot be evaluated at their reference condition (M 2.5, alpha 0: a detached leading-edge shock on the undeformed fin); set `aero_vectors` to 0"
+                "normal modes: the aerodynamic loads of `aero_vectors` cannot be evaluated at their reference condition (M {mach}, alpha 0: a detached leading-edge shock on the undeformed fin); set `aero_vectors` to 0"
             ),
             ModesError::Residual {
                 mode,
@@ -225,14 +228,7 @@ impl NormalModes {
             mut shapes,
             residuals,
         } = eigen;
-        for phi in shapes.chunks_exact_mut(n) {
-            let sign = mode_sign(model, phi);
-            phi.iter_mut().for_each(|p| *p *= sign);
-        }
-        let pitch = model
-            .pitch_dof
-            .map(|p| shapes.chunks_exact(n).map(|phi| phi[p]).collect())
-            .unwrap_or_default();
+        let pitch = signed_shapes_and_pitch(model, &mut shapes);
         Ok(Self {
             omega,
             shapes,
@@ -262,26 +258,16 @@ impl NormalModes {
         let mut basis = self.shapes.clone();
         let added =
             append_load_corrections(&mut basis, kc.mass, |b| factor.solve_in_place(b), loads);
-        let count = basis.len() / n;
-        let mut shapes = vec![0.0; n * count];
-        let mut omega = vec![0.0; count];
-        let mut ay = vec![0.0; basis.len()];
-        for (col, out) in basis.chunks_exact(n).zip(ay.chunks_exact_mut(n)) {
-            kc.apply(col, out);
-        }
-        if rayleigh_ritz(&kc, &basis, &ay, &mut shapes, &mut omega).is_none() {
-            // (M-orthonormal columns: Yᵀ M Y = I to rounding, never singular)
+        // (M-orthonormal columns: Yᵀ M Y = I to rounding, never singular)
+        let Some(Eigen {
+            omega,
+            mut shapes,
+            residuals,
+        }) = ritz_solution(&kc, &mut factor, &basis)
+        else {
             return Ok(self.clone());
-        }
-        let residuals = residuals_of(&kc, &mut factor, &omega, &shapes);
-        for phi in shapes.chunks_exact_mut(n) {
-            let sign = mode_sign(model, phi);
-            phi.iter_mut().for_each(|p| *p *= sign);
-        }
-        let pitch = model
-            .pitch_dof
-            .map(|p| shapes.chunks_exact(n).map(|phi| phi[p]).collect())
-            .unwrap_or_default();
+        };
+        let pitch = signed_shapes_and_pitch(model, &mut shapes);
         Ok(Self {
             omega,
             shapes,
@@ -646,21 +632,42 @@ fn contact_modes_and_rigid_pitch(
             return Ok(None);
         }
     }
+    Ok(ritz_solution(kc, &mut factor, &basis))
+}
+
+/// The Rayleigh–Ritz solution in (A, M) of the columns of `basis` ([`rayleigh_ritz`]) with
+/// its residuals (`factor` the factorisation of A); `None` where Yᵀ M Y is not positive
+/// definite.
+fn ritz_solution(a: &StateStiffness, factor: &mut SpdFactor, basis: &[f64]) -> Option<Eigen> {
+    let n = a.mass.len();
+    let count = basis.len() / n;
     let mut shapes = vec![0.0; n * count];
     let mut omega = vec![0.0; count];
     let mut ay = vec![0.0; basis.len()];
     for (col, out) in basis.chunks_exact(n).zip(ay.chunks_exact_mut(n)) {
-        kc.apply(col, out);
+        a.apply(col, out);
     }
-    if rayleigh_ritz(kc, &basis, &ay, &mut shapes, &mut omega).is_none() {
-        return Ok(None);
-    }
-    let residuals = residuals_of(kc, &mut factor, &omega, &shapes);
-    Ok(Some(Eigen {
+    rayleigh_ritz(a, basis, &ay, &mut shapes, &mut omega)?;
+    let residuals = residuals_of(a, factor, &omega, &shapes);
+    Some(Eigen {
         omega,
         shapes,
         residuals,
-    }))
+    })
+}
+
+/// Applies the module's sign convention to each shape (column-major, `model.dof_count()`
+/// rows) and returns their pitch components (empty for the clamped fin).
+fn signed_shapes_and_pitch(model: &StructuralModel, shapes: &mut [f64]) -> Vec<f64> {
+    let n = model.dof_count();
+    for phi in shapes.chunks_exact_mut(n) {
+        let sign = mode_sign(model, phi);
+        phi.iter_mut().for_each(|p| *p *= sign);
+    }
+    model
+        .pitch_dof
+        .map(|p| shapes.chunks_exact(n).map(|phi| phi[p]).collect())
+        .unwrap_or_default()
 }
 
 /// Residuals ρ = ‖φ − (ω² + σ) A⁻¹ M φ‖_M / ‖φ‖_M of each mode (module documentation),

@@ -33,6 +33,18 @@ pub const REFERENCE_MACH: f64 = 2.5;
 /// positive value gives the same ones).
 pub const REFERENCE_DYNAMIC_PRESSURE: f64 = 50e3;
 
+/// The reference condition: [`REFERENCE_MACH`], [`REFERENCE_DYNAMIC_PRESSURE`], α = 0, the
+/// standard atmosphere.
+pub fn reference_free_stream() -> FreeStream {
+    FreeStream::new(FlowCondition {
+        mach: REFERENCE_MACH,
+        dynamic_pressure: REFERENCE_DYNAMIC_PRESSURE,
+        alpha: 0.0,
+        static_temperature: None,
+    })
+    .expect("the reference condition is a valid flight condition")
+}
+
 /// Directions of one dual-number pass.
 const WIDTH: usize = 8;
 
@@ -46,13 +58,7 @@ pub fn load_vectors(
     aero: &AeroModel,
     count: usize,
 ) -> Result<Vec<f64>, OutOfEnvelope> {
-    let fs = FreeStream::new(FlowCondition {
-        mach: REFERENCE_MACH,
-        dynamic_pressure: REFERENCE_DYNAMIC_PRESSURE,
-        alpha: 0.0,
-        static_temperature: None,
-    })
-    .expect("the reference condition is a valid flight condition");
+    let fs = reference_free_stream();
     let mesh = &structure.mesh;
     let nodes = mesh.node_count();
     let nc1 = mesh.n_c + 1;
@@ -121,13 +127,7 @@ mod tests {
         let aero = AeroModel::new(&fin, &structure, AeroSettings::default());
         let loads = load_vectors(&structure, &modes, &aero, 4).unwrap();
         let dof = structure.dof_count();
-        let fs = FreeStream::new(FlowCondition {
-            mach: REFERENCE_MACH,
-            dynamic_pressure: REFERENCE_DYNAMIC_PRESSURE,
-            alpha: 0.0,
-            static_temperature: None,
-        })
-        .unwrap();
+        let fs = reference_free_stream();
         let nodes = structure.mesh.node_count();
         let nc1 = structure.mesh.n_c + 1;
         let mut ws = aero.workspace::<f64>();

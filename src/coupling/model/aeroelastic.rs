@@ -11,7 +11,7 @@ use crate::aerodynamics::gas::free_stream::FreeStream;
 use crate::aerodynamics::loads::{AeroModel, AeroSettings, AeroWorkspace, Resultants};
 use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
 use crate::coupling::model::actuator::{Contact, DeadZone};
-use crate::coupling::model::aerodynamic_corrections::load_vectors;
+use crate::coupling::model::aerodynamic_corrections::{load_vectors, REFERENCE_MACH};
 use crate::geometry::Fin;
 use crate::structure::assembly::StructuralModel;
 use crate::structure::modes::{ModesError, NormalModes};
@@ -122,8 +122,11 @@ impl AeroelasticModel {
         let aero = AeroModel::new(fin, &structure, settings);
         let corrections = fin.definition().aero_vectors;
         if corrections > 0 {
-            let loads = load_vectors(&structure, &modes, &aero, corrections)
-                .map_err(|_| ModesError::AerodynamicCorrection)?;
+            let loads = load_vectors(&structure, &modes, &aero, corrections).map_err(|_| {
+                ModesError::AerodynamicCorrection {
+                    mach: REFERENCE_MACH,
+                }
+            })?;
             modes = modes.with_load_corrections(&structure, &loads)?;
         }
         let n = modes.count();
