@@ -9,7 +9,8 @@
 //! * [`stability`]: linearisation, eigen-analysis, flutter search and tracking, the
 //!   Zimmerman–Weissenburger margin, limit cycles, response-history metrics;
 //! * [`simulation`]: the safe API over all of it (one fin in flight), with its linear
-//!   model and output derivatives.
+//!   model and output derivatives;
+//! * [`scratch`]: buffers a clone does not copy (used by the steppers and the simulation).
 //!
 //! Dependencies point down this list (a module never imports one that imports it).
 
@@ -17,5 +18,6 @@ pub mod equilibrium;
 pub mod loads;
 pub mod marching;
 pub mod model;
+pub mod scratch;
 pub mod simulation;
 pub mod stability;

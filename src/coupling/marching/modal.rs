@@ -52,6 +52,7 @@ use crate::coupling::marching::newmark::{
 use crate::coupling::model::actuator::Contact;
 use crate::coupling::model::aeroelastic::ModalMount;
 use crate::coupling::model::aeroelastic::{AeroelasticModel, ModalWorkspace, D8};
+use crate::coupling::scratch::Scratch;
 use nalgebra::DMatrix;
 use std::sync::Arc;
 
@@ -168,18 +169,6 @@ impl NewtonMatrices {
     }
 }
 
-/// The dual-number workspace of the Jacobian refreshes: scratch whose contents never
-/// outlive a refresh, so a clone starts without one (the stepper is cloned for every
-/// transactional step and input change; the workspace is ~9× the size of the f64 one).
-#[derive(Debug, Default)]
-struct DualScratch(Option<Box<ModalWorkspace<D8>>>);
-
-impl Clone for DualScratch {
-    fn clone(&self) -> Self {
-        Self(None)
-    }
-}
-
 /// Modal Newmark stepper with its per-instance caches.
 #[derive(Clone, Debug)]
 pub struct ModalNewmark {
@@ -203,8 +192,8 @@ pub struct ModalNewmark {
     step_derivative: Vec<f64>,
     ws: ModalWorkspace<f64>,
     /// Dual-number workspace of a Jacobian refresh (allocated at the first one; scratch, so
-    /// a copy of the stepper does not copy it).
-    dual_ws: DualScratch,
+    /// a copy of the stepper does not copy it: it is ~9× the size of the f64 one).
+    dual_ws: Scratch<ModalWorkspace<D8>>,
     next: State,
     /// The state at the start of a step that is split at a contact.
     saved: State,
@@ -311,7 +300,7 @@ impl ModalNewmark {
             matrix: vec![0.0; n * n],
             step_derivative: vec![0.0; n * n],
             ws: model.workspace(),
-            dual_ws: DualScratch(None),
+            dual_ws: Scratch::default(),
             next: State::zeros(n),
             saved: State::zeros(n),
             residual: vec![0.0; n],

@@ -34,6 +34,7 @@ use crate::coupling::marching::newmark::{
 };
 use crate::coupling::model::aeroelastic::AeroelasticModel;
 use crate::coupling::model::modal_terms::ModalTerms;
+use crate::coupling::scratch::Scratch;
 use crate::coupling::stability::flutter::FlutterLocation;
 use crate::coupling::stability::flutter_tracking::FlutterTracker;
 use crate::coupling::stability::lco::LcoError;
@@ -284,19 +285,6 @@ impl Stepper {
     }
 }
 
-/// Scratch of the transactional step: the state and stepper that [`Simulation::advance`]
-/// tries a communication step on, kept from step to step so that their buffers are reused
-/// (a step then allocates nothing). Its contents never outlive a step: a clone of the
-/// simulation (a saved FMU state) starts without it.
-#[derive(Debug, Default)]
-struct Spare(Option<Box<(State, Stepper)>>);
-
-impl Clone for Spare {
-    fn clone(&self) -> Self {
-        Self(None)
-    }
-}
-
 /// A running simulation.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -325,8 +313,10 @@ pub struct Simulation {
     stations: Option<MachStations>,
     /// When to fit the reduced-order load model, and what was fitted.
     reduced: ReducedLoads,
-    /// Scratch of the transactional step.
-    spare: Spare,
+    /// Scratch of the transactional step: the state and stepper that
+    /// [`Simulation::advance`] tries a communication step on, kept from step to step so
+    /// that their buffers are reused (a step then allocates nothing).
+    spare: Scratch<(State, Stepper)>,
 }
 
 /// Exact load evaluations that one fit of the reduced-order load model of `n` modes makes
@@ -659,7 +649,7 @@ impl Simulation {
             correction,
             stations,
             reduced,
-            spare: Spare::default(),
+            spare: Scratch::default(),
         })
     }
 
@@ -1212,7 +1202,7 @@ mod tests {
             let inputs = Inputs::new(2.51 + 0.01 * t, 60e3 + 1e5 * t, 0.01 + 0.2 * t);
             reused.set_inputs(inputs).unwrap();
             cloned.set_inputs(inputs).unwrap();
-            cloned.spare = Spare::default();
+            cloned.spare = Scratch::default();
             reused.advance(1e-3).unwrap();
             cloned.advance(1e-3).unwrap();
             assert_eq!(reused.outputs(), cloned.outputs(), "step {k}");
