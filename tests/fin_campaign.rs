@@ -106,6 +106,39 @@ fn bounded_campaign() {
     campaign("bounded campaign", &seeds);
 }
 
+/// Samples whose flutter sweep reaches a limit of the method (here a detached shock of the
+/// deflected fin) above a flutter crossing: the search answers with the crossing and ends
+/// its sweep there (`FlutterResult::sweep_limit`), and the FMU's flutter outputs, whose
+/// search stops at the crossing, equal it bit for bit. (Before, the search failed with the
+/// limit while the FMU answered: five FMU/API mismatches of the bounded and regression
+/// samples.)
+#[test]
+fn a_limit_above_the_crossing_ends_the_sweep() {
+    let seeds = [
+        0x0011_0000_0000_0107,
+        0x0011_0000_0000_0164,
+        0x0011_0001_0000_0205,
+        0x0011_0001_0000_071d,
+        0x0011_0001_0000_0fa4,
+    ];
+    common::fmu();
+    let reports = campaign::run(&seeds, threads());
+    assert!(
+        campaign::defects(&reports).is_empty(),
+        "{:?}",
+        campaign::defects(&reports)
+    );
+    for r in &reports {
+        assert_eq!(
+            r.classes[2],
+            campaign::outcome::Class::FlutterCrossing,
+            "{:#x}",
+            r.seed
+        );
+        assert_eq!(r.classes[4], campaign::outcome::Class::Ok, "{:#x}", r.seed);
+    }
+}
+
 #[test]
 #[ignore = "long: 5000 samples, 12 minutes on two cores"]
 fn long_campaign() {

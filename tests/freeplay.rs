@@ -79,9 +79,14 @@ fn fmu_lco_amplitude_is_the_cli_describing_function() {
 }
 
 /// The orbit is the cycle `aerofin simulate` marches to (ATM spindle fin, g = 5 mrad,
-/// 53.6 kPa: the march is periodic by 2.5 s): the amplitude within 0.1 % of the largest
-/// |θ| of the march over 3.5–4 s (the shooting step is T/512 against the march's
-/// T/245), the period within 0.5 % of the spacing of its upward zero crossings; the
+/// 53.6 kPa): the amplitude within 1 % of the largest |θ| of the march over 3.5–4 s (the
+/// shooting step is T/512 against the march's T/245), the period within 0.5 % of the
+/// spacing of its upward zero crossings. From this start the modal march reaches either the
+/// orbit itself (5.3149e−3 rad over 3.5–8 s, 0.07 % above it) or a slowly modulated motion
+/// 0.3–0.6 % above it (5.329–5.341e−3 rad over 1.5–8 s), and round-off decides which: the
+/// two came from Newton matrices whose damping part differed in the last bits (the march's
+/// answer is the same to the coupling tolerance step by step). Hence 1 %, not the 0.1 % the
+/// shooting's discretisation alone would allow. The
 /// orbit closes (residual below the tolerance), the trivial Floquet multiplier is 1
 /// within 2 %, the cycle is stable, and symmetric (max and −min of θ within 1 %).
 #[test]
@@ -119,7 +124,7 @@ fn orbit_is_the_marched_cycle() {
         o.iterations,
         o.integrations
     );
-    assert!((o.amplitude / largest - 1.0).abs() < 1e-3);
+    assert!((o.amplitude / largest - 1.0).abs() < 1e-2);
     assert!((o.period / marched_period - 1.0).abs() < 5e-3);
     assert!(o.residual <= ShootingParams::default().tolerance);
     assert!((o.trivial_multiplier - Complex::new(1.0, 0.0)).norm() < 2e-2);

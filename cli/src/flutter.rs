@@ -88,6 +88,10 @@ struct FlutterReport {
     coupling_modes: Option<[usize; 2]>,
     /// Where the ZW margin of the coupling pair crosses zero [Pa].
     zw_zero_q: Option<f64>,
+    /// The limit of the method (detached shock, subsonic flow behind a shock, expansion past
+    /// nu_max, static divergence) that ended the sweep above the flutter point, as its
+    /// message; null when the sweep reached q_max.
+    sweep_limit: Option<String>,
     sweep: Vec<SweepReport>,
 }
 
@@ -160,6 +164,7 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
         flutter_frequency_hz: r.frequency_hz,
         coupling_modes: r.coupling_modes.map(|(a, b)| [a + 1, b + 1]),
         zw_zero_q: r.q_zw_zero,
+        sweep_limit: r.sweep_limit.clone(),
         sweep: r
             .sweep
             .iter()
@@ -211,6 +216,9 @@ pub fn flutter(args: &FlutterArgs) -> Result<(), String> {
     }
     if let Some(q) = r.q_zw_zero {
         s += &format!("  Zimmerman-Weissenburger margin of the pair is zero at q = {q:.1} Pa\n");
+    }
+    if let Some(limit) = &r.sweep_limit {
+        s += &format!("  the sweep ends above the flutter point: {limit}\n");
     }
     s += "  q [Pa]       frequency [Hz] / damping ratio of each tracked mode\n";
     for p in &r.sweep {

@@ -643,8 +643,10 @@ impl AeroModel {
     /// Consistent forces on the w of every node, f_a = Σ_e Σ_b L^e_ab Δp_b, gathered node by
     /// node over the 3 × 3 neighbourhood of the node ([`AeroModel::node_load`]): the
     /// off-root nodes into `forces`, the root line into `root` (held by a clamp, carried into
-    /// the pitch of a spindle).
-    fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T], root: &mut [T]) {
+    /// the pitch of a spindle). The weights are symmetric, L_ab = L_ba (a consistent-load
+    /// matrix ∫ N_a N_b dA), so the same gather applied to a nodal field v gives Σ_a L_ba v_a.
+    /// Allocation-free.
+    pub fn nodal_forces<T: Scalar>(&self, dp: &[T], forces: &mut [T], root: &mut [T]) {
         let nc1 = self.n_c + 1;
         self.gather_row(dp, 0, root);
         for j in 1..=self.n_s {

@@ -31,6 +31,11 @@ pub struct AeroelasticModel {
     /// w-component of the mode shapes per mesh node, node-major `nodes × n` (the clamped
     /// root: 0; a spindle's root: −(x − x_h) times the mode's pitch).
     phi_w: Vec<f64>,
+    /// The modal pressure weights Ψ, node-major `nodes × n` [m² per unit modal coordinate]:
+    /// Q_r = Σ_b Ψ_br Δp_b, Ψ_br = Σ_a L_ab Φ_ar over the nodes a whose force reaches the
+    /// modes (the off-root nodes; the root line too on a spindle), L the consistent-load
+    /// weights ([`AeroModel::nodal_forces`]).
+    pressure_weights: Vec<f64>,
     /// The spindle mount in modal coordinates (None: clamped root).
     pub mount: Option<ModalMount>,
 }
@@ -140,6 +145,8 @@ impl AeroelasticModel {
                 }
             }
         }
+        let root_loads = structure.spindle.is_some();
+        let pressure_weights = modal_pressure_weights(&aero, &phi_w, n, mesh.n_c + 1, root_loads);
         let mount = structure.spindle.map(|s| ModalMount {
             pitch: modes.pitch.clone(),
             actuator: DeadZone {
@@ -154,6 +161,7 @@ impl AeroelasticModel {
             modes,
             aero,
             phi_w,
+            pressure_weights,
             mount,
         })
     }
@@ -311,6 +319,58 @@ impl AeroelasticModel {
         Ok((q0, r0.expect("at least one direction")))
     }
 
+    /// The exact damping Jacobian `c_aero[r·n + c] = ∂Q_r/∂ẋ_c` at (x, ẋ) (row-major n × n)
+    /// from one pass with a single dual direction.
+    ///
+    /// Piston theory is local (physics.md §4.2; Ashley & Zartarian 1956): the gauge pressure
+    /// of a surface point depends on the steady shock-expansion state there and on its own
+    /// normal velocity, so the net pressure of node b depends on ẇ_b alone and
+    /// ∂Δp_b/∂ẇ_a = d_b δ_ab. Seeding every ẇ_b with the same direction ε therefore yields all
+    /// d_b at once, and with ẇ = Φ ẋ
+    ///
+    /// ∂Q_r/∂ẋ_c = Σ_b Ψ_br d_b Φ_bc,
+    ///
+    /// Ψ the modal pressure weights. Equal to the velocity columns of
+    /// [`AeroelasticModel::jacobians`] to round-off, at about a third of one of its
+    /// [`DUAL_WIDTH`]-direction passes. Allocation-free.
+    pub fn damping_jacobian(
+        &self,
+        fs: &FreeStream,
+        x: &[f64],
+        xdot: &[f64],
+        ws: &mut ModalWorkspace<Dual<1>>,
+        c_aero: &mut [f64],
+    ) -> Result<(), OutOfEnvelope> {
+        let n = self.mode_count();
+        for (node, (w, wd)) in ws.w.iter_mut().zip(ws.wdot.iter_mut()).enumerate() {
+            let phi = &self.phi_w[node * n..(node + 1) * n];
+            let (mut a, mut b) = (0.0, 0.0);
+            for k in 0..n {
+                a += x[k] * phi[k];
+                b += xdot[k] * phi[k];
+            }
+            *w = Dual::constant(a);
+            *wd = Dual::new(b, [1.0]);
+        }
+        self.aero.evaluate(fs, &ws.w, &ws.wdot, &mut ws.aero)?;
+        c_aero.iter_mut().for_each(|c| *c = 0.0);
+        for (node, dp) in ws.aero.dp.iter().enumerate() {
+            let d = dp.eps[0];
+            if d == 0.0 {
+                continue;
+            }
+            let psi = &self.pressure_weights[node * n..(node + 1) * n];
+            let phi = &self.phi_w[node * n..(node + 1) * n];
+            for (row, &p) in c_aero.chunks_exact_mut(n).zip(psi) {
+                let s = p * d;
+                for (c, &f) in row.iter_mut().zip(phi) {
+                    *c += s * f;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Displacement w \[m\] at the tip (leading edge, mid-chord, trailing edge) and the tip
     /// twist [rad, nose up] for modal coordinates x. Mid-chord is interpolated linearly
     /// between the two tip nodes around it.
@@ -333,6 +393,35 @@ impl AeroelasticModel {
     }
 }
 
+/// The modal pressure weights Ψ (node-major `nodes × n`) of the mode shapes `phi_w`:
+/// column r is the consistent-load gather of Φ_r over the nodes whose force reaches the modes
+/// (the root line only with `root_loads`, a spindle), Ψ_br = Σ_a L_ba Φ_ar
+/// ([`AeroModel::nodal_forces`], L symmetric).
+fn modal_pressure_weights(
+    aero: &AeroModel,
+    phi_w: &[f64],
+    n: usize,
+    nc1: usize,
+    root_loads: bool,
+) -> Vec<f64> {
+    let nodes = phi_w.len() / n.max(1);
+    let mut column = vec![0.0; nodes];
+    let mut forces = vec![0.0; nodes - nc1];
+    let mut root = vec![0.0; nc1];
+    let mut psi = vec![0.0; nodes * n];
+    for r in 0..n {
+        for (node, v) in column.iter_mut().enumerate() {
+            let reaches = node >= nc1 || root_loads;
+            *v = if reaches { phi_w[node * n + r] } else { 0.0 };
+        }
+        aero.nodal_forces(&column, &mut forces, &mut root);
+        for (node, f) in root.iter().chain(&forces).enumerate() {
+            psi[node * n + r] = *f;
+        }
+    }
+    psi
+}
+
 /// Tip deflections \[m\] and twist \[rad\].
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct TipResponse {
@@ -340,4 +429,85 @@ pub struct TipResponse {
     pub leading_edge: f64,
     pub trailing_edge: f64,
     pub twist: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aerodynamics::gas::free_stream::FlowCondition;
+    use crate::aerodynamics::strip::piston_coefficients::CoefficientSet;
+    use crate::aerodynamics::strip::piston_theory::{PistonDownwash, PistonOrder};
+
+    /// The single-direction damping Jacobian equals the velocity columns of the full
+    /// dual-number Jacobians (each direction seeded on its own) at a deformed, moving state:
+    /// clamped and spindle-mounted (root line loaded), every piston order, coefficient set
+    /// and downwash, in compression and expansion (ẋ of both signs).
+    #[test]
+    fn damping_jacobian_equals_the_velocity_columns() {
+        let spindle = include_str!("../../../examples/fins/atm_spindle.json");
+        let mounts = [Fin::default(), Fin::from_json(spindle).unwrap()];
+        let settings = [
+            AeroSettings::default(),
+            AeroSettings {
+                piston_order: PistonOrder::First,
+                coefficients: CoefficientSet::Lighthill,
+                ..AeroSettings::default()
+            },
+            AeroSettings {
+                piston_order: PistonOrder::Second,
+                coefficients: CoefficientSet::ShockCorrected,
+                piston_downwash: PistonDownwash::SurfaceInclination,
+                ..AeroSettings::default()
+            },
+        ];
+        for fin in mounts {
+            let mut def = *fin.definition();
+            def.mesh.chordwise = 10;
+            def.mesh.spanwise = 22;
+            for settings in settings {
+                let model = AeroelasticModel::new(&Fin::new(def).unwrap(), settings).unwrap();
+                let n = model.mode_count();
+                let fs = FreeStream::new(FlowCondition {
+                    mach: 2.51,
+                    dynamic_pressure: 80e3,
+                    alpha: 1.5f64.to_radians(),
+                    static_temperature: None,
+                })
+                .unwrap();
+                // a deformed, moving fin: ~1 mm at the tip, modal rates of both signs
+                let x: Vec<f64> = (0..n).map(|k| 2e-3 / (1.0 + k as f64)).collect();
+                let xdot: Vec<f64> = (0..n)
+                    .map(|k| if k % 2 == 0 { 0.4 } else { -0.7 })
+                    .collect();
+                let (mut k8, mut c8) = (vec![0.0; n * n], vec![0.0; n * n]);
+                model
+                    .jacobians(
+                        &fs,
+                        &x,
+                        &xdot,
+                        &mut model.workspace::<D8>(),
+                        true,
+                        &mut k8,
+                        &mut c8,
+                    )
+                    .unwrap();
+                let mut c1 = vec![f64::NAN; n * n];
+                model
+                    .damping_jacobian(&fs, &x, &xdot, &mut model.workspace(), &mut c1)
+                    .unwrap();
+                let norm = c8.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                let diff = c8
+                    .iter()
+                    .zip(&c1)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max);
+                let mount = model.mount.is_some();
+                assert!(norm > 0.0);
+                assert!(
+                    diff <= 1e-12 * norm,
+                    "spindle {mount}, {settings:?}: {diff:e} of {norm:e}"
+                );
+            }
+        }
+    }
 }

@@ -78,7 +78,7 @@ impl Simulation {
             model: &model,
             params,
             correction: &mut correction,
-            tangent: None,
+            start: None,
         };
         let r = f(&mut tracker, &mut ctx);
         self.flutter = tracker;
@@ -94,7 +94,7 @@ impl Simulation {
                 let c = (ctx.correction)(mach)?;
                 FlutterAnalysis::new(ctx.model, mach, alpha, ctx.params)
                     .with_correction(c.as_deref())
-                    .run()
+                    .lowest_crossing()
             })
         })
         .map_err(SimulationError::Stability)

@@ -132,6 +132,11 @@ pub struct FlutterResult {
     /// state matrix the search solved (each one passed [`crate::coupling::stability::eigen::RESIDUAL_THRESHOLD`]).
     pub max_eigen_residual: f64,
     pub sweep: Vec<SweepPoint>,
+    /// The limit of the method that ended the sweep above the lowest crossing (a detached
+    /// shock, subsonic flow behind a shock, an expansion past ν_max, static divergence),
+    /// as its message; None when the sweep ended at q_max (or at the bracket,
+    /// [`FlutterAnalysis::lowest_crossing`]).
+    pub sweep_limit: Option<String>,
 }
 
 /// Tracks the aeroelastic modes over q and finds the flutter point.
@@ -398,6 +403,24 @@ impl<'a> FlutterAnalysis<'a> {
     ///   bracket and q_ZW is its end with ZW ≤ 0. Otherwise Brent on the margin over its
     ///   first sign-change interval (its lower end raised to q_lowest as above).
     pub fn run(&self) -> Result<FlutterResult, StabilityError> {
+        self.search(false)
+    }
+
+    /// [`FlutterAnalysis::run`] with the sweep ended at its first unstable point: the same
+    /// bracket, hence the same lowest crossing, bit for bit (q_F, location, frequency,
+    /// coupling modes). The sweep points above the bracket enter `run`'s refinement only as
+    /// Newton starts, and never as one of the two nearest equilibria of a q inside the
+    /// bracket (the bracket's lower end is nearer). The result's sweep stops at the bracket,
+    /// and its ZW zero is that of the shorter sweep (None if the margin changes sign only
+    /// above the bracket). What the flight's flutter outputs need, at about half the
+    /// linearisations when q_F ≈ q_max/2.
+    pub fn lowest_crossing(&self) -> Result<FlutterResult, StabilityError> {
+        self.search(true)
+    }
+
+    /// The search of [`FlutterAnalysis::run`]; with `to_bracket` the sweep ends at the
+    /// bracket ([`FlutterAnalysis::lowest_crossing`]).
+    fn search(&self, to_bracket: bool) -> Result<FlutterResult, StabilityError> {
         self.check_settings()?;
         let p = &self.params;
         let n = self.model.mode_count();
@@ -421,6 +444,7 @@ impl<'a> FlutterAnalysis<'a> {
         // Equilibria found so far: (q, x_e), in evaluation order.
         let mut found: Vec<(f64, Vec<f64>)> = Vec::new();
         let mut tangent_from: Option<(f64, Vec<f64>)> = None;
+        let mut sweep_limit = None;
         for s in 0..p.steps {
             let grid = p.q_min + (p.q_max - p.q_min) * s as f64 / (p.steps - 1) as f64;
             let q = if grid == 0.0 { 0.0 } else { grid.max(q_low) };
@@ -430,7 +454,16 @@ impl<'a> FlutterAnalysis<'a> {
             // the last point's SE/LPT tangent scaled to this q: one dual-number pass fewer
             // per point; it sets the equilibrium's convergence rate, not its answer
             let tangent = scaled_tangent(tangent_from.take(), q);
-            let lin = self.at_from(q, &last, tangent.as_deref())?;
+            let lin = match self.at_from(q, &last, tangent.as_deref()) {
+                Ok(lin) => lin,
+                // above the lowest crossing a limit of the method ends the sweep, not the
+                // search: the crossing below it stands
+                Err(e) if bracket.is_some() && e.is_method_limit() => {
+                    sweep_limit = Some(e.to_string());
+                    break;
+                }
+                Err(e) => return Err(e),
+            };
             tangent_from = Some((q, lin.equilibrium.k_aero.clone()));
             let modes = modes_of_lin(&lin, previous.as_deref())?;
             if bracket.is_none() {
@@ -448,6 +481,9 @@ impl<'a> FlutterAnalysis<'a> {
             });
             previous = Some(modes);
             found.push((q, lin.equilibrium.x));
+            if to_bracket && bracket.is_some() {
+                break;
+            }
         }
         let Some((hi_index, k)) = bracket else {
             return Ok(FlutterResult {
@@ -461,6 +497,7 @@ impl<'a> FlutterAnalysis<'a> {
                 q_lowest: q_low,
                 max_eigen_residual: max_residual.get(),
                 sweep,
+                sweep_limit,
             });
         };
         let lo_index = hi_index.saturating_sub(1);
@@ -602,6 +639,7 @@ impl<'a> FlutterAnalysis<'a> {
             q_lowest: q_low,
             max_eigen_residual: max_residual.get(),
             sweep,
+            sweep_limit,
         })
     }
 }
@@ -938,6 +976,85 @@ mod tests {
         );
         let qf = fine.q_flutter.unwrap();
         assert!((q - qf).abs() <= 1e-6 * q, "{q} vs {qf}");
+    }
+
+    /// The search ended at the bracket finds the lowest crossing of the full search bit for
+    /// bit (location, coupling modes, q_F, frequency), with fewer sweep points; a crossing at or below the lowest resolved q and a fin that does
+    /// not flutter in range likewise. Cases: the small ATM model with and without the
+    /// correction, the soft fin whose first unstable sweep point is not the lowest crossing,
+    /// and the soft fin at or below q_lowest.
+    #[test]
+    fn the_lowest_crossing_is_the_full_searchs() {
+        let atm = small_model(4);
+        let strips = AeroelasticModel::new(
+            &Fin::new({
+                let mut def = *Fin::default().definition();
+                def.mesh.chordwise = 10;
+                def.mesh.spanwise = 22;
+                def.modes = 4;
+                def
+            })
+            .unwrap(),
+            AeroSettings {
+                aerodynamics: crate::aerodynamics::Aerodynamics::Strip,
+                ..AeroSettings::default()
+            },
+        )
+        .unwrap();
+        let soft = soft_fin_with(
+            3e8,
+            AeroSettings {
+                piston_downwash:
+                    crate::aerodynamics::strip::piston_theory::PistonDownwash::SurfaceInclination,
+                ..AeroSettings::default()
+            },
+        );
+        let low = FlutterParams {
+            q_max: 500e3,
+            steps: 26,
+            ..FlutterParams::default()
+        };
+        let none = FlutterParams {
+            q_max: 20e3,
+            ..FlutterParams::default()
+        };
+        let correction = ModalCorrection::for_model(&atm, 2.51, None).unwrap();
+        let cases: [(&AeroelasticModel, f64, f64, FlutterParams, bool); 5] = [
+            (&atm, 2.51, 0.5, FlutterParams::default(), true),
+            (&strips, 2.51, 2.0, FlutterParams::default(), false),
+            (&strips, 2.51, 2.0, none, false),
+            (&soft, SOFT_MACH, 0.5, low, false),
+            (
+                &soft_fin(3e9),
+                SOFT_MACH,
+                3.926,
+                FlutterParams { q_min: 1e3, ..low },
+                false,
+            ),
+        ];
+        let mut seen = Vec::new();
+        for (model, mach, alpha_deg, params, corrected) in cases {
+            let analysis = FlutterAnalysis::new(model, mach, alpha_deg.to_radians(), params)
+                .with_correction(if corrected { correction.as_ref() } else { None });
+            let full = analysis.run().unwrap();
+            let lowest = analysis.lowest_crossing().unwrap();
+            let case = format!("M {mach} α {alpha_deg}°: {:?}", full.location);
+            seen.push(full.location);
+            assert_eq!(lowest.location, full.location, "{case}");
+            assert_eq!(lowest.coupling_modes, full.coupling_modes, "{case}");
+            match (full.q_flutter, lowest.q_flutter) {
+                (Some(a), Some(b)) => {
+                    assert_eq!(a.to_bits(), b.to_bits(), "{case}: {a} vs {b}");
+                    assert_eq!(full.frequency_hz, lowest.frequency_hz, "{case}");
+                    assert!(lowest.sweep.len() < full.sweep.len(), "{case}");
+                }
+                (None, None) => assert_eq!(lowest.sweep.len(), full.sweep.len()),
+                other => panic!("{case}: {other:?}"),
+            }
+        }
+        let crossing = Some(FlutterLocation::Crossing);
+        let below = Some(FlutterLocation::AtOrBelowLowest);
+        assert_eq!(seen, [crossing, crossing, None, crossing, below]);
     }
 
     /// Settings outside their ranges are typed errors naming the setting.

@@ -127,14 +127,34 @@ pub struct TrackingContext<'a> {
     pub model: &'a AeroelasticModel,
     pub params: FlutterParams,
     pub correction: &'a mut dyn FnMut(f64) -> Result<Option<Arc<ModalCorrection>>, StabilityError>,
-    /// (q, SE/LPT tangent) of the last linearisation through this context: the next one's
-    /// equilibrium starts from it, scaled to its q (one dual-number pass fewer; it sets the
-    /// convergence rate, not the answer). None at first.
-    pub tangent: Option<(f64, Vec<f64>)>,
+    /// The last linearisation through this context: the next one's equilibrium starts from
+    /// it, scaled to its q (fewer Newton iterations and one dual-number pass fewer; the start
+    /// sets the convergence rate, not the answer). None at first.
+    pub start: Option<EquilibriumStart>,
+}
+
+/// Where a linearisation's equilibrium iteration starts: the dynamic pressure q \[Pa\], the
+/// static equilibrium x_e and the SE/LPT tangent ∂Q/∂x (row-major n × n) of an earlier one.
+/// At q' both are scaled by q'/q: the loads are P∞ times a function of the shape, so the
+/// tangent is that of the same shape at q', and the deflection grows with the load.
+pub struct EquilibriumStart {
+    pub q: f64,
+    pub x: Vec<f64>,
+    pub k_aero: Vec<f64>,
+}
+
+impl EquilibriumStart {
+    /// (x₀, tangent) at dynamic pressure `q` (the tangent by [`scaled_tangent`]).
+    fn at(self, q: f64) -> (Vec<f64>, Option<Vec<f64>>) {
+        let ratio = if self.q > 0.0 { q / self.q } else { 0.0 };
+        let x = self.x.iter().map(|v| v * ratio).collect();
+        (x, scaled_tangent(Some((self.q, self.k_aero)), q))
+    }
 }
 
 impl TrackingContext<'_> {
-    /// The modes at (M, α, q), from the undeformed fin (and the last tangent).
+    /// The modes at (M, α, q), from the last linearisation's equilibrium and tangent scaled
+    /// to q (the undeformed fin at first).
     fn modes(
         &mut self,
         mach: f64,
@@ -144,11 +164,17 @@ impl TrackingContext<'_> {
         let correction = (self.correction)(mach)?;
         let analysis = FlutterAnalysis::new(self.model, mach, alpha, self.params)
             .with_correction(correction.as_deref());
-        let n = self.model.mode_count();
-        let tangent = scaled_tangent(self.tangent.take(), q);
-        let lin = analysis.at_from(q, &vec![0.0; n], tangent.as_deref())?;
+        let (x0, tangent) = match self.start.take() {
+            Some(start) => start.at(q),
+            None => (vec![0.0; self.model.mode_count()], None),
+        };
+        let lin = analysis.at_from(q, &x0, tangent.as_deref())?;
         let modes = lin.modes();
-        self.tangent = Some((q, lin.equilibrium.k_aero));
+        self.start = Some(EquilibriumStart {
+            q,
+            x: lin.equilibrium.x,
+            k_aero: lin.equilibrium.k_aero,
+        });
         modes
     }
 

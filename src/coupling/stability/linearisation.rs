@@ -17,12 +17,12 @@
 //! the README, "Method").
 
 use crate::aerodynamics::gas::free_stream::{FlowError, FreeStream};
-use crate::aerodynamics::strip::shock_expansion::OutOfEnvelope;
+use crate::aerodynamics::strip::shock_expansion::EnvelopeLimit;
 use crate::coupling::equilibrium::{
     modal_equilibrium_from, EquilibriumError, EquilibriumParams, ModalEquilibrium,
 };
 use crate::coupling::loads::correction::CorrectionError;
-use crate::coupling::model::aeroelastic::{AeroelasticModel, D8, DUAL_WIDTH};
+use crate::coupling::model::aeroelastic::AeroelasticModel;
 use crate::coupling::model::modal_terms::ModalTerms;
 use crate::coupling::stability::eigen::{eigen, Eigen, EigenError};
 use nalgebra::{Complex, DMatrix};
@@ -99,6 +99,25 @@ pub enum StabilityError {
     },
 }
 
+impl StabilityError {
+    /// Whether this is a limit of the method at that q (the static equilibrium leaves the
+    /// shock-expansion envelope: a detached shock, subsonic flow behind a shock, an expansion
+    /// past ν_max; or the equilibrium path folds: static divergence), not a numerical
+    /// failure.
+    pub fn is_method_limit(&self) -> bool {
+        match self {
+            StabilityError::Equilibrium { error, .. } => match error {
+                EquilibriumError::Aerodynamics(o) => !matches!(o.limit, EnvelopeLimit::NonFinite),
+                EquilibriumError::SingularJacobian { .. } | EquilibriumError::Divergence { .. } => {
+                    true
+                }
+                EquilibriumError::NotConverged { .. } => false,
+            },
+            _ => false,
+        }
+    }
+}
+
 impl fmt::Display for StabilityError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -159,11 +178,20 @@ pub fn linearise_from(
     let correction = terms.correction;
     let eq = modal_equilibrium_from(model, fs, terms, x0, tangent, params)?;
     // K_aero at x_e is the equilibrium's own (its final dual pass is at x_e, the pass that
-    // `jacobians` would repeat: the same numbers): only C_aero needs evaluating, in ⌈n/8⌉
-    // velocity-only passes instead of ⌈2n/8⌉ (equal to round-off: the constant-input path
-    // of the shock relations rounds differently in the last bits).
+    // `jacobians` would repeat: the same numbers): only C_aero needs evaluating, in one
+    // single-direction pass (piston theory is local, AeroelasticModel::damping_jacobian;
+    // equal to the dual passes' to round-off)
     let k_aero = &eq.k_aero;
-    let c_aero = damping_jacobian(model, fs, &eq.x).map_err(EquilibriumError::Aerodynamics)?;
+    let mut c_aero = vec![0.0; n * n];
+    model
+        .damping_jacobian(
+            fs,
+            &eq.x,
+            &vec![0.0; n],
+            &mut model.workspace(),
+            &mut c_aero,
+        )
+        .map_err(EquilibriumError::Aerodynamics)?;
     let w = model.omega();
     let actuator = model.mount.as_ref().map(|m| {
         m.stiffness(
@@ -204,39 +232,6 @@ pub fn linearise_from(
         lags,
         dynamic_pressure: fs.dynamic_pressure,
     })
-}
-
-/// C_aero = ∂Q/∂ẋ at (x, ẋ = 0) (row-major n × n), by forward-mode dual numbers seeded in
-/// the velocity directions only (the velocity columns of
-/// [`AeroelasticModel::jacobians`]).
-fn damping_jacobian(
-    model: &AeroelasticModel,
-    fs: &FreeStream,
-    x: &[f64],
-) -> Result<Vec<f64>, OutOfEnvelope> {
-    let n = model.mode_count();
-    let mut ws = model.workspace::<D8>();
-    let xd: Vec<D8> = x.iter().map(|&v| D8::constant(v)).collect();
-    let mut xdd = vec![D8::constant(0.0); n];
-    let mut c_aero = vec![0.0; n * n];
-    for start in (0..n).step_by(DUAL_WIDTH) {
-        for (k, v) in xdd.iter_mut().enumerate() {
-            *v = D8::constant(0.0);
-            if (start..start + DUAL_WIDTH).contains(&k) {
-                v.eps[k - start] = 1.0;
-            }
-        }
-        model.modal_loads(fs, &xd, &xdd, &mut ws)?;
-        for row in 0..n {
-            for slot in 0..DUAL_WIDTH {
-                let dir = start + slot;
-                if dir < n {
-                    c_aero[row * n + dir] = ws.q[row].eps[slot];
-                }
-            }
-        }
-    }
-    Ok(c_aero)
 }
 
 impl Linearisation {
@@ -375,6 +370,7 @@ pub(in crate::coupling) mod tests {
     use super::*;
     use crate::aerodynamics::gas::free_stream::FlowCondition;
     use crate::aerodynamics::loads::AeroSettings;
+    use crate::coupling::model::aeroelastic::D8;
     use crate::geometry::Fin;
 
     /// The ATM fin on a 10 × 22 mesh with `modes` modes (also the flutter search's and the
@@ -387,10 +383,9 @@ pub(in crate::coupling) mod tests {
         AeroelasticModel::new(&Fin::new(def).unwrap(), AeroSettings::default()).unwrap()
     }
 
-    /// `linearise` takes K_aero from the equilibrium and C_aero from its own velocity-only
-    /// dual passes: the matrices of `jacobians` with damping at the equilibrium, K bitwise
-    /// and C to round-off (with no displacement direction seeded the shock relations take
-    /// their constant-input path, which rounds differently in the last bits).
+    /// `linearise` takes K_aero from the equilibrium and C_aero from its own
+    /// single-direction pass: the matrices of `jacobians` with damping at the equilibrium,
+    /// K bitwise and C to round-off.
     #[test]
     fn linearisation_equals_the_full_jacobians() {
         for modes in [4, 6] {
