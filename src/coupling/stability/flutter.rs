@@ -385,6 +385,11 @@ impl<'a> FlutterAnalysis<'a> {
     ///   from the previous one. (A linear extrapolation of the two previous ones saves no
     ///   Newton iteration at the default 10 kPa spacing: the update-size test still needs
     ///   three.)
+    /// * A limit of the method at a sweep point above the bracket (the static equilibrium
+    ///   detaches a shock, meets subsonic flow or an expansion past ν_max, or diverges:
+    ///   [`StabilityError::is_method_limit`]) ends the sweep there, as
+    ///   [`FlutterResult::sweep_limit`]; the crossing below it stands. Below the bracket it is
+    ///   the search's answer (an error).
     /// * Bracket: the first sweep interval at whose upper end a tracked mode has
     ///   ζ < −[`UNSTABLE_DAMPING`]. If its lower end is still air, it is replaced by q_lowest;
     ///   if the mode is unstable (Re λ > 0) already there, or at the first sweep point, the
@@ -979,8 +984,8 @@ mod tests {
     }
 
     /// The search ended at the bracket finds the lowest crossing of the full search bit for
-    /// bit (location, coupling modes, q_F, frequency), with fewer sweep points; a crossing at or below the lowest resolved q and a fin that does
-    /// not flutter in range likewise. Cases: the small ATM model with and without the
+    /// bit (location, coupling modes, q_F, frequency), with fewer sweep points; a crossing
+    /// at or below the lowest resolved q and a fin that does not flutter in range likewise. Cases: the small ATM model with and without the
     /// correction, the soft fin whose first unstable sweep point is not the lowest crossing,
     /// and the soft fin at or below q_lowest.
     #[test]
