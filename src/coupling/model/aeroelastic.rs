@@ -331,8 +331,10 @@ impl AeroelasticModel {
     /// ∂Q_r/∂ẋ_c = Σ_b Ψ_br d_b Φ_bc,
     ///
     /// Ψ the modal pressure weights. Equal to the velocity columns of
-    /// [`AeroelasticModel::jacobians`] to round-off, at about a third of one of its
-    /// [`DUAL_WIDTH`]-direction passes. Allocation-free.
+    /// [`AeroelasticModel::jacobians`] to round-off, at 0.6 of one of its
+    /// [`DUAL_WIDTH`]-direction passes (callgrind of `aerofin flutter --aerodynamics strip`:
+    /// 2.3e6 against 4.0e6 instructions; the shock-expansion march still carries the unused
+    /// dual part). Allocation-free.
     pub fn damping_jacobian(
         &self,
         fs: &FreeStream,
