@@ -13,7 +13,9 @@ use aerofin::coupling::loads::correction::ModalCorrection;
 use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::simulation::{Inputs, Simulation, SimulationSettings};
 use aerofin::coupling::stability::lco::{LcoParams, LcoSolver};
-use aerofin::coupling::stability::shooting::{PeriodicOrbit, Shooting, ShootingParams};
+use aerofin::coupling::stability::shooting::{
+    PeriodicOrbit, Seed, Segments, Shooting, ShootingParams,
+};
 use aerofin::geometry::Fin;
 use nalgebra::Complex;
 use std::sync::Arc;
@@ -42,7 +44,7 @@ fn orbit(
         ..ShootingParams::default()
     };
     let solver = Shooting::new(model, MACH, 0.0, correction.as_ref(), params).unwrap();
-    let o = solver.orbit_at(Q, None).unwrap();
+    let o = solver.orbit_at(Q, Seed::March).unwrap();
     let e = solver.energy_balance(&o).unwrap();
     (o, e)
 }
@@ -136,6 +138,50 @@ fn orbit_is_the_marched_cycle() {
     assert!(energy.aerodynamic.abs() <= 1e-6 * energy.aerodynamic_exchanged);
     assert!(energy.actuator_spring.abs() <= 1e-4 * energy.aerodynamic_exchanged);
     assert!(energy.relative_residual.abs() <= 1e-4);
+}
+
+/// Multiple shooting solves the same discrete equations as single shooting: with 512
+/// steps per period, 8 segments of 64 steps and 1 segment of 512 reach the same orbit of
+/// the ATM spindle fin at 53.6 kPa (amplitude and period within 1e−6, both converged to
+/// ‖r‖∞ ≤ 1e−8 ‖z‖∞), and the monodromy products agree (the largest non-trivial |μ|
+/// within 1e−3: central differences of 8 segment maps against one period map).
+#[test]
+fn multiple_shooting_is_single_shootings_orbit() {
+    let fin = spindle_fin(0.005);
+    let model = AeroelasticModel::new(&fin, AeroSettings::default()).unwrap();
+    let correction = ModalCorrection::for_model(&model, MACH, None).unwrap();
+    let orbit_with = |segments: Segments| {
+        let params = ShootingParams {
+            segments,
+            ..ShootingParams::default()
+        };
+        Shooting::new(&model, MACH, 0.0, correction.as_ref(), params)
+            .unwrap()
+            .orbit_at(Q, Seed::March)
+            .unwrap()
+    };
+    let (single, multiple) = (
+        orbit_with(Segments::Single),
+        orbit_with(Segments::Multiple(8)),
+    );
+    let largest = |o: &PeriodicOrbit| o.multipliers.first().map_or(0.0, |m| m.norm());
+    eprintln!(
+        "single: A {:.8e} rad, T {:.8e} s, |mu| {:.5}, {} iterations; 8 segments: A {:.8e}, T {:.8e}, |mu| {:.5}, {} iterations",
+        single.amplitude,
+        single.period,
+        largest(&single),
+        single.iterations,
+        multiple.amplitude,
+        multiple.period,
+        largest(&multiple),
+        multiple.iterations
+    );
+    assert_eq!(single.steps_per_period, multiple.steps_per_period);
+    assert_eq!((single.segments, multiple.segments), (1, 8));
+    assert!((multiple.amplitude / single.amplitude - 1.0).abs() < 1e-6);
+    assert!((multiple.period / single.period - 1.0).abs() < 1e-6);
+    assert!((largest(&multiple) - largest(&single)).abs() < 1e-3);
+    assert!(single.stable && multiple.stable);
 }
 
 /// Homogeneity: with δ = 0 and α = 0 the actuator's dead zone is positively homogeneous

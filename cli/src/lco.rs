@@ -8,7 +8,9 @@ use aerofin::coupling::loads::correction::ModalCorrection;
 use aerofin::coupling::model::aeroelastic::AeroelasticModel;
 use aerofin::coupling::stability::flutter::FlutterParams;
 use aerofin::coupling::stability::lco::{lco_analysis, LcoParams, LcoSolver};
-use aerofin::coupling::stability::shooting::{PeriodicOrbit, Shooting, ShootingParams};
+use aerofin::coupling::stability::shooting::{
+    PeriodicOrbit, Seed, Segments, Shooting, ShootingError, ShootingParams,
+};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -66,6 +68,10 @@ pub struct LcoArgs {
     /// Shooting: fewest steps per period (the step is also at most the march's Δt).
     #[arg(long, value_name = "N", default_value_t = 512, value_parser = clap::value_parser!(u32).range(8..=100_000))]
     pub steps_per_period: u32,
+    /// Shooting: segments of a period of the multiple shooting tried where single shooting
+    /// fails (1: single shooting only).
+    #[arg(long, value_name = "M", default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub segments: u32,
     /// Shooting: marching time from the disturbed equilibrium before the seed is taken [s].
     #[arg(long, value_name = "S", default_value_t = 2.5)]
     pub settle: f64,
@@ -96,6 +102,10 @@ struct Branch {
     floquet_max_abs: Option<Vec<f64>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     seconds: Option<Vec<f64>>,
+    /// Shooting: where Newton started at each point: "continuation" (from the last orbit)
+    /// or "march".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    seed: Option<Vec<&'static str>>,
 }
 
 /// One periodic orbit of `--method shooting`.
@@ -115,6 +125,8 @@ struct Orbit {
     residual: f64,
     period_integrations: usize,
     steps_per_period: usize,
+    /// Shooting segments of the solve that converged (1: single shooting).
+    segments: usize,
     seconds: f64,
     /// With --q: the works over one period (docs/freeplay.md, "Energy").
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -148,6 +160,7 @@ impl Orbit {
             residual: o.residual,
             period_integrations: o.integrations,
             steps_per_period: o.steps_per_period,
+            segments: o.segments,
             seconds,
             energy: None,
         }
@@ -178,6 +191,27 @@ struct LcoReport {
     failures: Vec<(f64, String)>,
     /// Wall time of the whole analysis [s].
     seconds: f64,
+}
+
+/// One point of the stable branch: continued from the branch's last orbit when that was
+/// stable (an unstable one lies on another branch), else from the march.
+fn branch_point(
+    solver: &Shooting,
+    last: Option<&PeriodicOrbit>,
+    q: f64,
+) -> Result<(PeriodicOrbit, &'static str), ShootingError> {
+    if let Some(o) = last.filter(|o| o.stable) {
+        let seed = Seed::Orbit {
+            state: &o.state,
+            period: o.period,
+        };
+        match solver.orbit_at(q, seed) {
+            Ok(o) => return Ok((o, "continuation")),
+            Err(e) if e.is_newton_failure() => {}
+            Err(e) => return Err(e),
+        }
+    }
+    solver.orbit_at(q, Seed::March).map(|o| (o, "march"))
 }
 
 pub fn lco(args: &LcoArgs) -> Result<(), String> {
@@ -235,6 +269,10 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         delta: args.delta.to_radians(),
         settle: args.settle,
         disturbance: args.perturb_velocity,
+        segments: match args.segments {
+            1 => Segments::Single,
+            m => Segments::SingleThenMultiple(m as usize),
+        },
         ..ShootingParams::default()
     };
     let mut report = LcoReport {
@@ -268,7 +306,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         (Some(q), LcoMethod::Shooting) => {
             let solver = shooting()?;
             let t = Instant::now();
-            let o = solver.orbit_at(q, None).map_err(|e| e.to_string())?;
+            let o = solver.orbit_at(q, Seed::March).map_err(|e| e.to_string())?;
             let mut orbit = Orbit::of(&o, t.elapsed().as_secs_f64());
             let e = solver.energy_balance(&o).map_err(|e| e.to_string())?;
             orbit.energy = Some(Energy {
@@ -310,37 +348,39 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
                     period_s: Some(Vec::new()),
                     floquet_max_abs: Some(Vec::new()),
                     seconds: Some(Vec::new()),
+                    seed: Some(Vec::new()),
                 };
                 let mut last: Option<PeriodicOrbit> = None;
                 for q in qs {
                     let t = Instant::now();
-                    let guess = last.as_ref().map(|o| (o.state.as_slice(), o.period));
-                    let result = match guess {
-                        Some(g) => solver
-                            .orbit_at(q, Some(g))
-                            .or_else(|_| solver.orbit_at(q, None)),
-                        None => solver.orbit_at(q, None),
-                    };
-                    match result {
-                        Ok(o) => {
+                    match branch_point(&solver, last.as_ref(), q) {
+                        Ok((o, seed)) => {
                             branch.q.push(q);
                             branch.amplitude_rad.push(o.amplitude);
                             branch.stable.push(o.stable);
-                            if let Some(v) = branch.period_s.as_mut() {
-                                v.push(o.period);
+                            for (v, x) in [
+                                (&mut branch.period_s, o.period),
+                                (
+                                    &mut branch.floquet_max_abs,
+                                    o.multipliers.first().map_or(0.0, |m| m.norm()),
+                                ),
+                                (&mut branch.seconds, t.elapsed().as_secs_f64()),
+                            ] {
+                                if let Some(v) = v.as_mut() {
+                                    v.push(x);
+                                }
                             }
-                            if let Some(v) = branch.floquet_max_abs.as_mut() {
-                                v.push(o.multipliers.first().map_or(0.0, |m| m.norm()));
-                            }
-                            if let Some(v) = branch.seconds.as_mut() {
-                                v.push(t.elapsed().as_secs_f64());
+                            if let Some(v) = branch.seed.as_mut() {
+                                v.push(seed);
                             }
                             last = Some(o);
                         }
                         Err(e) => report.failures.push((q, e.to_string())),
                     }
                 }
-                report.branches.push(branch);
+                if !branch.q.is_empty() {
+                    report.branches.push(branch);
+                }
             }
         }
         (Some(q), LcoMethod::DescribingFunction) => {
@@ -371,6 +411,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
                     period_s: None,
                     floquet_max_abs: None,
                     seconds: None,
+                    seed: None,
                 })
                 .collect();
         }

@@ -10,30 +10,44 @@
 //!
 //! **Period map.** The state z = [x; ẋ; x_lag] (the modal displacements and velocities and
 //! the lag states of the lifting-surface correction) is marched over one period T in N
-//! equal steps Δt = T/N, N = max(`steps_per_period`, ⌈T/Δt_max⌉), from a consistent
-//! acceleration: P(z, T).
+//! equal steps Δt = T/N, N = M ⌈max(`steps_per_period`, ⌈T/Δt_max⌉) / M⌉, from a
+//! consistent acceleration: P(z, T), the composition of M segment maps P_i over T/M each
+//! (the acceleration at a segment's end is consistent, so restarting a segment from it
+//! changes nothing).
 //!
-//! **Shooting** (Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed., §7.3;
-//! Nayfeh & Balachandran, *Applied Nonlinear Dynamics*, §5.5): find (z, T) with
-//! P(z, T) − z = 0 and the phase condition pᵀ ẋ = θ̇(0) = 0 (the orbit starts at an extremum
-//! of the pitch θ = pᵀ x). Newton's method on the m + 1 unknowns with the Jacobian
-//! [[Φ − I, ∂P/∂T], [(0, pᵀ, 0), 0]], Φ = ∂P/∂z the monodromy matrix, both by forward
-//! differences of the period map (m + 1 more period integrations per iteration).
+//! **Multiple shooting** (Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed.,
+//! §7.3; Nayfeh & Balachandran, *Applied Nonlinear Dynamics*, §5.5; Ascher, Mattheij &
+//! Russell, *Numerical Solution of Boundary Value Problems for ODEs*, §4.3): find the segment
+//! states z_0 … z_{M−1} and T with r_i = P_i(z_i, T) − z_{i+1 mod M} = 0 and the phase
+//! condition pᵀ ẋ_0 = θ̇(0) = 0 (the orbit starts at an extremum of the pitch θ = pᵀ x).
+//! Newton's method on the M m + 1 unknowns, with the block-bidiagonal Jacobian of the
+//! segments' Jacobians Φ_i = ∂P_i/∂z_i, the −I of the next state and ∂r_i/∂T, all by
+//! forward differences (m + 1 segment integrations each: one period's worth per unknown of
+//! z, as for single shooting, M = 1). A segment's map is less nonlinear than a period's,
+//! which widens the region from which Newton converges. The step is limited to a change of
+//! T of `MAX_PERIOD_STEP` and halved until ‖r‖₂ falls (Dennis & Schnabel, *Numerical Methods
+//! for Unconstrained Optimization*, §6.3: Newton's step is a descent direction of ‖r‖₂).
+//! By default ([`Segments::SingleThenMultiple`]) single shooting is tried first and
+//! multiple shooting only where it fails from a start: from the same seed the two may reach
+//! different orbits (on the ATM spindle fin at 35.748 kPa two unstable ones 1.4 % apart,
+//! docs/freeplay.md), and this way every orbit single shooting finds stays the answer.
 //!
-//! **Stability** (Floquet): the eigenvalues μ of Φ at the orbit. One of them is 1 (the
-//! shift along the orbit of an autonomous system); the orbit is stable when every other
-//! |μ| < 1. The multiplier closest to 1 is taken as the trivial one and reported
-//! separately, as the check of the monodromy matrix.
+//! **Stability** (Floquet): the eigenvalues μ of the monodromy matrix Φ = Φ_{M−1} ⋯ Φ_0
+//! (the Φ_i by central differences at the orbit). One of them is 1 (the shift along the
+//! orbit of an autonomous system); the orbit is stable when every other |μ| < 1. The
+//! multiplier closest to 1 is taken as the trivial one and reported separately, as the
+//! check of the monodromy matrix.
 //!
 //! **Seed.** The stable cycle is reached by marching from a disturbed equilibrium (the
 //! state of `aerofin simulate --perturb-velocity`) for `settle` seconds; over a further
 //! window the guess of T is the mean spacing of the upward crossings of θ − δ through its
-//! mid-range, and the guess of z the state at the largest θ − δ after the first crossing.
-//! Newton's steps are halved until the residual falls; when Newton fails from the seed,
-//! it is tried again from a march of 2 and then 3 × `settle` (a slow transient). A branch
-//! over q is followed by
-//! natural continuation: each orbit is the Newton guess of the next q
-//! ([`Shooting::orbit_at`] with a guess).
+//! mid-range, the guess of z_0 the state at the largest θ − δ after the first crossing, and
+//! the other segment states the march on from it. When Newton fails from the seed, it is
+//! tried again from a march of 2 and then 3 × `settle` (a slow transient). A branch over q
+//! is followed by natural continuation: each orbit is the Newton guess of the next q
+//! ([`Seed::Orbit`]). (The describing function's cycle, the flutter mode of the fin on the
+//! spring k_eff(A), was tried as a seed and did not converge even where it is 1.3 % from the
+//! orbit: its period is 4 % short and its modes lack the orbit's phase lags; docs/freeplay.md.)
 //!
 //! **Energy** ([`Shooting::energy_balance`]). Multiplying the modal equations
 //! ẍ + C ẋ + (Ω² − k_θ p pᵀ) x = Q − k_θ D(θ − δ) p (mass-normalised modes,
@@ -92,6 +106,34 @@ pub struct ShootingParams {
     pub settle: f64,
     /// Initial modal velocity of mode 1 of the seed march \[1/s\].
     pub disturbance: f64,
+    /// Single or multiple shooting (module docs).
+    pub segments: Segments,
+}
+
+/// Single shooting, multiple shooting of M segments, or single shooting and, where it
+/// fails from a start, multiple shooting from the same start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Segments {
+    Single,
+    Multiple(usize),
+    SingleThenMultiple(usize),
+}
+
+impl Segments {
+    /// The segment counts tried in turn.
+    fn counts(self) -> Vec<usize> {
+        match self {
+            Segments::Single => vec![1],
+            Segments::Multiple(m) => vec![m],
+            Segments::SingleThenMultiple(m) if m > 1 => vec![1, m],
+            Segments::SingleThenMultiple(_) => vec![1],
+        }
+    }
+
+    /// The largest segment count.
+    fn most(self) -> usize {
+        self.counts().into_iter().max().unwrap_or(1)
+    }
 }
 
 impl Default for ShootingParams {
@@ -108,6 +150,7 @@ impl Default for ShootingParams {
             delta: 0.0,
             settle: 2.5,
             disturbance: 1.0,
+            segments: Segments::SingleThenMultiple(8),
         }
     }
 }
@@ -186,6 +229,19 @@ impl fmt::Display for ShootingError {
 
 impl std::error::Error for ShootingError {}
 
+impl ShootingError {
+    /// Whether Newton's method failed from its start (it did not converge, its Jacobian
+    /// was singular, or it led to a state whose step failed): another start may succeed.
+    pub fn is_newton_failure(&self) -> bool {
+        matches!(
+            self,
+            ShootingError::NotConverged { .. }
+                | ShootingError::Singular { .. }
+                | ShootingError::Step { .. }
+        )
+    }
+}
+
 /// A periodic orbit of the modal model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PeriodicOrbit {
@@ -213,6 +269,8 @@ pub struct PeriodicOrbit {
     /// Period integrations spent (seed march excluded) and steps per period.
     pub integrations: usize,
     pub steps_per_period: usize,
+    /// Shooting segments M of the solve that converged (1: single shooting).
+    pub segments: usize,
 }
 
 /// The energy balance of a periodic orbit over one period (module docs, **Energy**): the
@@ -245,11 +303,37 @@ pub struct CycleEnergy {
 /// reported.
 const SEED_ATTEMPTS: usize = 3;
 
+/// Records Newton's failure `e` as the one to report, unless it is a step that failed at a
+/// state Newton led to and Newton's own non-convergence is on record (that says more).
+fn keep_failure(last: &mut Option<ShootingError>, e: ShootingError) {
+    if !matches!(
+        (&*last, &e),
+        (
+            Some(ShootingError::NotConverged { .. }),
+            ShootingError::Step { .. }
+        )
+    ) {
+        *last = Some(e);
+    }
+}
+
+/// Largest change of the period in one Newton step, relative to the period.
+const MAX_PERIOD_STEP: f64 = 0.05;
+
 /// Most halvings of a Newton step.
 const BACKTRACKS: usize = 6;
 
 /// Length of the seed march's window after the settling time \[s\].
 const SEED_WINDOW: f64 = 0.2;
+
+/// Where Newton's method starts (module docs, **Seed**).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Seed<'s> {
+    /// A march from the disturbed equilibrium (a stable, periodic cycle only).
+    March,
+    /// A state z = [x; ẋ; x_lag] and period \[s\], e.g. the orbit at a nearby q.
+    Orbit { state: &'s [f64], period: f64 },
+}
 
 /// The shooting solver of one fin at (M, α).
 pub struct Shooting<'a> {
@@ -269,7 +353,9 @@ struct AtQ {
     stepper: ModalNewmark,
     n: usize,
     lags: usize,
-    integrations: usize,
+    /// Segments M of the current Newton solve, and the steps its maps have marched.
+    segments: usize,
+    steps: usize,
 }
 
 impl<'a> Shooting<'a> {
@@ -285,7 +371,7 @@ impl<'a> Shooting<'a> {
         let Some(mount) = model.mount.as_ref().filter(|m| m.actuator.has_freeplay()) else {
             return Err(ShootingError::NoFreeplay);
         };
-        let checks: [(&'static str, f64, bool, &'static str); 5] = [
+        let checks: [(&'static str, f64, bool, &'static str); 6] = [
             (
                 "steps_per_period",
                 params.steps_per_period as f64,
@@ -315,6 +401,13 @@ impl<'a> Shooting<'a> {
                 params.max_iterations as f64,
                 (1..=1000).contains(&params.max_iterations),
                 "[1, 1000]",
+            ),
+            (
+                "segments",
+                params.segments.most() as f64,
+                (1..=64).contains(&params.segments.most())
+                    && params.segments.most() <= params.steps_per_period,
+                "[1, 64] and at most steps_per_period",
             ),
         ];
         if let Some(&(name, value, _, range)) = checks.iter().find(|c| !c.2) {
@@ -375,7 +468,8 @@ impl<'a> Shooting<'a> {
             stepper,
             n,
             lags,
-            integrations: 0,
+            segments: 1,
+            steps: 0,
         })
     }
 
@@ -384,8 +478,18 @@ impl<'a> Shooting<'a> {
         self.pitch.iter().zip(x).map(|(p, x)| p * x).sum::<f64>() - self.params.delta
     }
 
-    /// P(z, T) into `out`; returns the largest and smallest θ − δ over the steps.
-    fn period_map(
+    /// Steps of one of the `segments` segments of a period T.
+    fn segment_steps(&self, period: f64, segments: usize) -> usize {
+        let total = self
+            .params
+            .steps_per_period
+            .max((period / self.dt_max).ceil() as usize);
+        total.div_ceil(segments)
+    }
+
+    /// The segment map P_i(z, T): the march of z over T / `segments` into `out`; returns the
+    /// largest and smallest θ − δ over its steps.
+    fn segment_map(
         &self,
         s: &mut AtQ,
         z: &[f64],
@@ -394,11 +498,9 @@ impl<'a> Shooting<'a> {
         out: &mut [f64],
     ) -> Result<(f64, f64), ShootingError> {
         let n = s.n;
-        let steps = self
-            .params
-            .steps_per_period
-            .max((period / self.dt_max).ceil() as usize);
-        s.stepper.set_dt(period / steps as f64);
+        let steps = self.segment_steps(period, s.segments);
+        let dt = period / (steps * s.segments) as f64;
+        s.stepper.set_dt(dt);
         state.u.copy_from_slice(&z[..n]);
         state.v.copy_from_slice(&z[n..2 * n]);
         state.lag.copy_from_slice(&z[2 * n..]);
@@ -411,7 +513,7 @@ impl<'a> Shooting<'a> {
             s.stepper
                 .step(self.model, &s.fs, state)
                 .map_err(|error| ShootingError::Step {
-                    time: k as f64 * period / steps as f64,
+                    time: k as f64 * dt,
                     error,
                 })?;
             let e = self.rotation(&state.u);
@@ -421,8 +523,42 @@ impl<'a> Shooting<'a> {
         out[..n].copy_from_slice(&state.u);
         out[n..2 * n].copy_from_slice(&state.v);
         out[2 * n..].copy_from_slice(&state.lag);
-        s.integrations += 1;
+        s.steps += steps;
         Ok((hi, lo))
+    }
+
+    /// Every segment map, P_i(z_i, T) for the states `zs` = [z_0; …; z_{M−1}], into `out`;
+    /// the largest and smallest θ − δ over the period.
+    fn segment_maps(
+        &self,
+        s: &mut AtQ,
+        zs: &[f64],
+        period: f64,
+        state: &mut State,
+        out: &mut [f64],
+    ) -> Result<(f64, f64), ShootingError> {
+        let m = 2 * s.n + s.lags;
+        let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (z, o) in zs.chunks_exact(m).zip(out.chunks_exact_mut(m)) {
+            let (h, l) = self.segment_map(s, z, period, state, o)?;
+            hi = hi.max(h);
+            lo = lo.min(l);
+        }
+        Ok((hi, lo))
+    }
+
+    /// The segment states [z_0; …; z_{M−1}] of a trajectory from z_0: each the march of the
+    /// last over T / M.
+    fn along(&self, s: &mut AtQ, z0: &[f64], period: f64) -> Result<Vec<f64>, ShootingError> {
+        let m = 2 * s.n + s.lags;
+        let mut zs = vec![0.0; m * s.segments];
+        zs[..m].copy_from_slice(z0);
+        let mut state = State::with_lags(s.n, s.lags);
+        for i in 1..s.segments {
+            let (done, rest) = zs.split_at_mut(i * m);
+            self.segment_map(s, &done[(i - 1) * m..], period, &mut state, &mut rest[..m])?;
+        }
+        Ok(zs)
     }
 
     /// The seed (z, T) of the stable cycle at q by marching (module docs).
@@ -489,30 +625,52 @@ impl<'a> Shooting<'a> {
         Ok((z, period))
     }
 
-    /// The periodic orbit at q, from the seed march (`guess` None) or from a guess (z, T).
-    pub fn orbit_at(
-        &self,
-        q: f64,
-        guess: Option<(&[f64], f64)>,
-    ) -> Result<PeriodicOrbit, ShootingError> {
+    /// The periodic orbit at q from `seed`. From [`Seed::March`], when Newton fails, from a
+    /// longer march (the cycle may still be settling).
+    pub fn orbit_at(&self, q: f64, seed: Seed) -> Result<PeriodicOrbit, ShootingError> {
         let mut s = self.at_q(q)?;
-        if let Some((z, t)) = guess.filter(|(z, t)| z.len() == 2 * s.n + s.lags && *t > 0.0) {
-            return self.newton(&mut s, z.to_vec(), t);
-        }
-        // from the seed march; when Newton fails from it, from a longer march (the cycle
-        // may still be settling)
-        let mut last = None;
-        for attempt in 1..=SEED_ATTEMPTS {
-            let (z, period) = self.seed(&mut s, self.params.settle * attempt as f64)?;
-            match self.newton(&mut s, z, period) {
-                Ok(o) => return Ok(o),
-                Err(e @ (ShootingError::NotConverged { .. } | ShootingError::Singular { .. })) => {
-                    last = Some(e)
+        match seed {
+            Seed::Orbit { state, period } => {
+                if state.len() != 2 * s.n + s.lags || !(period.is_finite() && period > 0.0) {
+                    return Err(ShootingError::Setting {
+                        name: "seed orbit",
+                        value: period,
+                        range: "a state of 2 n + lag states and a period > 0 s",
+                    });
                 }
+                self.solve(&mut s, state, period)
+            }
+            Seed::March => {
+                let mut last = None;
+                for attempt in 1..=SEED_ATTEMPTS {
+                    let (z, period) = self.seed(&mut s, self.params.settle * attempt as f64)?;
+                    match self.solve(&mut s, &z, period) {
+                        Ok(o) => return Ok(o),
+                        Err(e) if e.is_newton_failure() => keep_failure(&mut last, e),
+                        Err(e) => return Err(e),
+                    }
+                }
+                Err(last.unwrap_or(ShootingError::NoOscillation { q }))
+            }
+        }
+    }
+
+    /// Newton's method from (z_0, T): single shooting, and where it fails, multiple
+    /// shooting of `segments` from the same start (module docs).
+    fn solve(&self, s: &mut AtQ, z0: &[f64], period: f64) -> Result<PeriodicOrbit, ShootingError> {
+        let mut last = None;
+        for segments in self.params.segments.counts() {
+            s.segments = segments;
+            let result = self
+                .along(s, z0, period)
+                .and_then(|zs| self.newton(s, zs, period));
+            match result {
+                Ok(o) => return Ok(o),
+                Err(e) if e.is_newton_failure() => keep_failure(&mut last, e),
                 Err(e) => return Err(e),
             }
         }
-        Err(last.unwrap_or(ShootingError::NoOscillation { q }))
+        Err(last.unwrap_or(ShootingError::NoOscillation { q: s.q }))
     }
 
     /// The energy balance of `orbit` over one period (module docs, **Energy**): one more
@@ -621,112 +779,170 @@ impl<'a> Shooting<'a> {
         Ok(e)
     }
 
-    /// Newton's method from (z, T) (module docs).
+    /// Newton's method from the segment states `zs` = [z_0; …; z_{M−1}] and T (module
+    /// docs).
     fn newton(
         &self,
         s: &mut AtQ,
-        mut z: Vec<f64>,
+        mut zs: Vec<f64>,
         mut period: f64,
     ) -> Result<PeriodicOrbit, ShootingError> {
         let q = s.q;
         let (n, lags) = (s.n, s.lags);
         let m = 2 * n + lags;
+        let segments = s.segments;
+        let size = segments * m + 1;
         let mut state = State::with_lags(n, lags);
-        let mut pz = vec![0.0; m];
+        let mut pz = vec![0.0; segments * m];
+        let mut trial_pz = vec![0.0; segments * m];
         let mut pzh = vec![0.0; m];
         let mut pzm = vec![0.0; m];
-        let mut jac = DMatrix::<f64>::zeros(m + 1, m + 1);
-        let mut phi = DMatrix::<f64>::zeros(m, m);
-        let mut rhs = DVector::<f64>::zeros(m + 1);
+        let mut jac = DMatrix::<f64>::zeros(size, size);
+        let mut phis = vec![DMatrix::<f64>::zeros(m, m); segments];
+        let mut rhs = DVector::<f64>::zeros(size);
         let mut zh = vec![0.0; m];
         let p = self.params;
         let block_scale = |z: &[f64]| -> [f64; 3] {
             let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             [inf(&z[..n]), inf(&z[n..2 * n]), inf(&z[2 * n..])]
         };
-        // relative residual ‖P(z, T) − z‖∞ / ‖z‖∞
-        let relative = |z: &[f64], pz: &[f64]| -> f64 {
-            let scale = z.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            z.iter()
-                .zip(pz)
-                .fold(0.0f64, |a, (z, p)| a.max((p - z).abs()))
-                / scale
+        // r_i = P_i(z_i, T) − z_{i+1 mod M} into `r`
+        let residuals = |zs: &[f64], pz: &[f64], r: &mut [f64]| {
+            for i in 0..segments {
+                let next = (i + 1) % segments;
+                for k in 0..m {
+                    r[i * m + k] = pz[i * m + k] - zs[next * m + k];
+                }
+            }
         };
-        let mut range = self.period_map(s, &z, period, &mut state, &mut pz)?;
-        let mut residual = relative(&z, &pz);
-        let mut trial = vec![0.0; m];
+        // relative residual max ‖r_i‖∞ / max ‖z_i‖∞
+        let relative = |zs: &[f64], pz: &[f64]| -> f64 {
+            let scale = zs.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let mut worst = 0.0f64;
+            for i in 0..segments {
+                let next = (i + 1) % segments;
+                for k in 0..m {
+                    worst = worst.max((pz[i * m + k] - zs[next * m + k]).abs());
+                }
+            }
+            worst / scale
+        };
+        let mut r = vec![0.0; segments * m];
+        let mut range = self.segment_maps(s, &zs, period, &mut state, &mut pz)?;
+        let mut residual = relative(&zs, &pz);
+        // the merit of the line search, ‖r‖₂ (Newton's step is a descent direction of it)
+        let merit = |zs: &[f64], pz: &[f64]| -> f64 {
+            let mut sum = 0.0;
+            for i in 0..segments {
+                let next = (i + 1) % segments;
+                for k in 0..m {
+                    sum += (pz[i * m + k] - zs[next * m + k]).powi(2);
+                }
+            }
+            sum.sqrt()
+        };
+        let mut merit_now = merit(&zs, &pz);
+        let mut trial = vec![0.0; segments * m];
         for iteration in 1..=p.max_iterations {
-            // monodromy by differences: forward for the Newton steps, central at the orbit
-            // for the Floquet multipliers
+            // each segment's Jacobian Φ_i by differences: forward for the Newton steps,
+            // central at the orbit for the Floquet multipliers
             let converged = residual <= p.tolerance;
-            let blocks = block_scale(&z);
-            for j in 0..m {
-                let b = if j < n {
-                    0
-                } else if j < 2 * n {
-                    1
-                } else {
-                    2
-                };
-                let h = p.perturbation * blocks[b].max(f64::MIN_POSITIVE.sqrt());
-                zh.copy_from_slice(&z);
-                zh[j] += h;
-                self.period_map(s, &zh, period, &mut state, &mut pzh)?;
-                if converged {
-                    zh[j] = z[j] - h;
-                    self.period_map(s, &zh, period, &mut state, &mut pzm)?;
-                    for i in 0..m {
-                        phi[(i, j)] = (pzh[i] - pzm[i]) / (2.0 * h);
-                    }
-                } else {
-                    for i in 0..m {
-                        phi[(i, j)] = (pzh[i] - pz[i]) / h;
+            for (i, phi) in phis.iter_mut().enumerate() {
+                let z = &zs[i * m..(i + 1) * m];
+                let blocks = block_scale(z);
+                for j in 0..m {
+                    let b = if j < n {
+                        0
+                    } else if j < 2 * n {
+                        1
+                    } else {
+                        2
+                    };
+                    let h = p.perturbation * blocks[b].max(f64::MIN_POSITIVE.sqrt());
+                    zh.copy_from_slice(z);
+                    zh[j] += h;
+                    self.segment_map(s, &zh, period, &mut state, &mut pzh)?;
+                    if converged {
+                        zh[j] = z[j] - h;
+                        self.segment_map(s, &zh, period, &mut state, &mut pzm)?;
+                        for k in 0..m {
+                            phi[(k, j)] = (pzh[k] - pzm[k]) / (2.0 * h);
+                        }
+                    } else {
+                        for k in 0..m {
+                            phi[(k, j)] = (pzh[k] - pz[i * m + k]) / h;
+                        }
                     }
                 }
             }
             if converged {
-                return Ok(self.finish(s, z, period, &phi, range, iteration - 1, residual));
+                // the monodromy matrix Φ = Φ_{M−1} ⋯ Φ_0
+                let phi = phis
+                    .iter()
+                    .skip(1)
+                    .fold(phis[0].clone(), |acc, phi_i| phi_i * acc);
+                return Ok(self.finish(
+                    s,
+                    zs[..m].to_vec(),
+                    period,
+                    &phi,
+                    range,
+                    iteration - 1,
+                    residual,
+                ));
             }
             let ht = p.perturbation * period;
-            self.period_map(s, &z, period + ht, &mut state, &mut pzh)?;
             jac.fill(0.0);
-            for i in 0..m {
-                for j in 0..m {
-                    jac[(i, j)] = phi[(i, j)] - f64::from(u8::from(i == j));
+            residuals(&zs, &pz, &mut r);
+            for (i, phi) in phis.iter().enumerate() {
+                let z = &zs[i * m..(i + 1) * m];
+                self.segment_map(s, z, period + ht, &mut state, &mut pzh)?;
+                let next = (i + 1) % segments;
+                for k in 0..m {
+                    let row = i * m + k;
+                    for j in 0..m {
+                        jac[(row, i * m + j)] = phi[(k, j)];
+                    }
+                    jac[(row, next * m + k)] -= 1.0;
+                    jac[(row, size - 1)] = (pzh[k] - pz[row]) / ht;
+                    rhs[row] = -r[row];
                 }
-                jac[(i, m)] = (pzh[i] - pz[i]) / ht;
-                rhs[i] = z[i] - pz[i];
             }
             for (k, pk) in self.pitch.iter().enumerate() {
-                jac[(m, n + k)] = *pk;
+                jac[(size - 1, n + k)] = *pk;
             }
-            rhs[m] = -self
+            rhs[size - 1] = -self
                 .pitch
                 .iter()
-                .zip(&z[n..2 * n])
+                .zip(&zs[n..2 * n])
                 .map(|(p, v)| p * v)
                 .sum::<f64>();
             let Some(step) = jac.clone().lu().solve(&rhs) else {
                 return Err(ShootingError::Singular { q });
             };
-            // backtracking: halve the step until the residual falls (Dennis & Schnabel,
-            // *Numerical Methods for Unconstrained Optimization*, §6.3)
-            let mut lambda = 1.0;
+            // backtracking: halve the step until ‖r‖₂ falls (Dennis & Schnabel, *Numerical
+            // Methods for Unconstrained Optimization*, §6.3), from a step whose change of the
+            // period is at most MAX_PERIOD_STEP (a longer one may jump to another orbit)
+            let mut lambda = (MAX_PERIOD_STEP * period / step[size - 1].abs()).min(1.0);
             let mut accepted = false;
             for _ in 0..=BACKTRACKS {
-                for ((t, z), d) in trial.iter_mut().zip(&z).zip(step.iter()) {
+                for ((t, z), d) in trial.iter_mut().zip(&zs).zip(step.iter()) {
                     *t = z + lambda * d;
                 }
-                let t_period = period + lambda * step[m];
+                let t_period = period + lambda * step[size - 1];
                 if t_period.is_finite() && t_period > 0.0 {
-                    if let Ok(r) = self.period_map(s, &trial, t_period, &mut state, &mut pzh) {
-                        let res = relative(&trial, &pzh);
-                        if res < residual {
-                            z.copy_from_slice(&trial);
-                            pz.copy_from_slice(&pzh);
+                    if let Ok(rg) =
+                        self.segment_maps(s, &trial, t_period, &mut state, &mut trial_pz)
+                    {
+                        let res = relative(&trial, &trial_pz);
+                        let trial_merit = merit(&trial, &trial_pz);
+                        if trial_merit < merit_now {
+                            merit_now = trial_merit;
+                            zs.copy_from_slice(&trial);
+                            pz.copy_from_slice(&trial_pz);
                             period = t_period;
                             residual = res;
-                            range = r;
+                            range = rg;
                             accepted = true;
                             break;
                         }
@@ -783,11 +999,11 @@ impl<'a> Shooting<'a> {
             stable,
             iterations,
             residual,
-            integrations: s.integrations,
-            steps_per_period: self
-                .params
-                .steps_per_period
-                .max((period / self.dt_max).ceil() as usize),
+            integrations: s
+                .steps
+                .div_ceil(self.segment_steps(period, s.segments) * s.segments),
+            steps_per_period: self.segment_steps(period, s.segments) * s.segments,
+            segments: s.segments,
         }
     }
 }
@@ -827,5 +1043,15 @@ mod tests {
             .err()
             .unwrap();
         assert!(e.to_string().contains("steps_per_period = 2"), "{e}");
+        for segments in [Segments::Multiple(0), Segments::SingleThenMultiple(65)] {
+            let params = ShootingParams {
+                segments,
+                ..ShootingParams::default()
+            };
+            let e = Shooting::new(&model, MACH, 0.0, None, params)
+                .err()
+                .unwrap();
+            assert!(e.to_string().contains("segments"), "{e}");
+        }
     }
 }
