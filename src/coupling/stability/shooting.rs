@@ -806,42 +806,24 @@ impl<'a> Shooting<'a> {
             let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             [inf(&z[..n]), inf(&z[n..2 * n]), inf(&z[2 * n..])]
         };
-        // r_i = P_i(z_i, T) − z_{i+1 mod M} into `r`
-        let residuals = |zs: &[f64], pz: &[f64], r: &mut [f64]| {
+        // r_i = P_i(z_i, T) − z_{i+1 mod M} into `r`; returns the relative residual
+        // max ‖r_i‖∞ / max ‖z_i‖∞ and ‖r‖₂, the line search's merit (Newton's step is a
+        // descent direction of it)
+        let residuals = |zs: &[f64], pz: &[f64], r: &mut [f64]| -> (f64, f64) {
             for i in 0..segments {
                 let next = (i + 1) % segments;
                 for k in 0..m {
                     r[i * m + k] = pz[i * m + k] - zs[next * m + k];
                 }
             }
-        };
-        // relative residual max ‖r_i‖∞ / max ‖z_i‖∞
-        let relative = |zs: &[f64], pz: &[f64]| -> f64 {
             let scale = zs.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let mut worst = 0.0f64;
-            for i in 0..segments {
-                let next = (i + 1) % segments;
-                for k in 0..m {
-                    worst = worst.max((pz[i * m + k] - zs[next * m + k]).abs());
-                }
-            }
-            worst / scale
+            let worst = r.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            (worst / scale, r.iter().map(|x| x * x).sum::<f64>().sqrt())
         };
         let mut r = vec![0.0; segments * m];
+        let mut trial_r = vec![0.0; segments * m];
         let mut range = self.segment_maps(s, &zs, period, &mut state, &mut pz)?;
-        let mut residual = relative(&zs, &pz);
-        // the merit of the line search, ‖r‖₂ (Newton's step is a descent direction of it)
-        let merit = |zs: &[f64], pz: &[f64]| -> f64 {
-            let mut sum = 0.0;
-            for i in 0..segments {
-                let next = (i + 1) % segments;
-                for k in 0..m {
-                    sum += (pz[i * m + k] - zs[next * m + k]).powi(2);
-                }
-            }
-            sum.sqrt()
-        };
-        let mut merit_now = merit(&zs, &pz);
+        let (mut residual, mut merit) = residuals(&zs, &pz, &mut r);
         let mut trial = vec![0.0; segments * m];
         for iteration in 1..=p.max_iterations {
             // each segment's Jacobian Φ_i by differences: forward for the Newton steps,
@@ -893,7 +875,6 @@ impl<'a> Shooting<'a> {
             }
             let ht = p.perturbation * period;
             jac.fill(0.0);
-            residuals(&zs, &pz, &mut r);
             for (i, phi) in phis.iter().enumerate() {
                 let z = &zs[i * m..(i + 1) * m];
                 self.segment_map(s, z, period + ht, &mut state, &mut pzh)?;
@@ -934,12 +915,12 @@ impl<'a> Shooting<'a> {
                     if let Ok(rg) =
                         self.segment_maps(s, &trial, t_period, &mut state, &mut trial_pz)
                     {
-                        let res = relative(&trial, &trial_pz);
-                        let trial_merit = merit(&trial, &trial_pz);
-                        if trial_merit < merit_now {
-                            merit_now = trial_merit;
+                        let (res, trial_merit) = residuals(&trial, &trial_pz, &mut trial_r);
+                        if trial_merit < merit {
+                            merit = trial_merit;
                             zs.copy_from_slice(&trial);
                             pz.copy_from_slice(&trial_pz);
+                            r.copy_from_slice(&trial_r);
                             period = t_period;
                             residual = res;
                             range = rg;
