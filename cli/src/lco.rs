@@ -16,6 +16,12 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Above this fraction of the contact state's linear flutter q the text output cautions
+/// that the cycle depends on the modal basis: on the ATM spindle fin the default 6-vector
+/// basis is within 2 % of the full order at 0.36 and 0.54 q_F and 15–25 % low at 0.89 and
+/// 0.95 q_F (docs/freeplay.md, "The full-order reference depends on `modes`").
+const NEAR_FLUTTER: f64 = 0.8;
+
 /// How the limit cycles are found.
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LcoMethod {
@@ -487,6 +493,21 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
     }
     for (q, e) in &report.failures {
         s += &format!("  no orbit at q = {q:.1} Pa: {e}\n");
+    }
+    let q_max = report.q.or_else(|| {
+        report
+            .branches
+            .iter()
+            .flat_map(|b| b.q.iter().copied())
+            .reduce(f64::max)
+    });
+    if let (Some(q), Some(q_f)) = (q_max, report.q_flutter) {
+        if q > NEAR_FLUTTER * q_f {
+            s += &format!(
+                "  caution: q = {:.2} q_F; near the flutter q the cycle depends on the modal basis and on dt (a 6-vector basis can be 15-25 % low): check with \"modes\": 16 and --formulation full-order (docs/freeplay.md)\n",
+                q / q_f
+            );
+        }
     }
     s += &format!("  time {:.1} s\n", report.seconds);
     print(&s)

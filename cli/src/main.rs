@@ -86,8 +86,9 @@ enum Command {
         after_help = "Examples:\n  aerofin envelope --mach 2,2.5,3 --alpha 0\n  aerofin envelope --mach 1.5:3.5:0.25 --alpha -2:4:2 --jobs 2 --csv envelope.csv --plot envelope.png"
     )]
     Envelope(flutter::EnvelopeArgs),
-    /// Free-play limit cycles of a spindle-mounted fin (describing function): amplitude
-    /// against q with stability, or the cycles at one q.
+    /// Free-play limit cycles of a spindle-mounted fin (shooting for the periodic orbit with
+    /// Floquet stability, or the describing function): amplitude against q, or the cycles at
+    /// one q.
     #[command(
         allow_negative_numbers = true,
         after_help = "Examples:\n  aerofin lco --fin spindle.json --mach 2.51 --alpha 0 --q-max 120000 --plot lco.png\n  aerofin lco --fin spindle.json --mach 2.51 --alpha 0 --q 65000 --json"

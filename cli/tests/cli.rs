@@ -780,6 +780,43 @@ fn lco_methods_and_errors() {
     assert!(e.contains("--method") && e.contains("harmonic"), "{e}");
 }
 
+/// `aerofin lco` cautions above 0.8 of the contact state's flutter q (where the cycle
+/// depends on the modal basis: docs/freeplay.md), and only there.
+#[test]
+fn lco_cautions_near_flutter() {
+    let fin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/fins/atm_spindle.json");
+    let fin = fin.to_str().unwrap();
+    let run = |q: f64, json_out: bool| {
+        let q = format!("{q}");
+        let mut a = vec![
+            "lco",
+            "--fin",
+            fin,
+            "--mach",
+            "2.51",
+            "--alpha",
+            "0",
+            "--method",
+            "describing-function",
+            "--q",
+            &q,
+        ];
+        if json_out {
+            a.push("--json");
+        }
+        ok(&a)
+    };
+    let v: Value = serde_json::from_str(&run(50e3, true)).unwrap();
+    let q_f = v["q_flutter"].as_f64().unwrap();
+    let far = run(0.5 * q_f, false);
+    assert!(!far.contains("caution"), "{far}");
+    let near = run(0.95 * q_f, false);
+    assert!(
+        near.contains("caution: q = 0.95 q_F") && near.contains("docs/freeplay.md"),
+        "{near}"
+    );
+}
+
 #[test]
 fn bad_fin_files_name_the_problem() {
     let s = Scratch::new("badfin");
