@@ -195,8 +195,29 @@ struct LcoReport {
     /// Shooting: the q points without an orbit, and why.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     failures: Vec<(f64, String)>,
+    /// Above [`NEAR_FLUTTER`] q_F: why the amplitude needs a check.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    caution: Option<String>,
     /// Wall time of the whole analysis [s].
     seconds: f64,
+}
+
+/// The caution above [`NEAR_FLUTTER`] of the linear flutter q, at the highest q analysed.
+fn near_flutter_caution(report: &LcoReport) -> Option<String> {
+    let q = report.q.or_else(|| {
+        report
+            .branches
+            .iter()
+            .flat_map(|b| b.q.iter().copied())
+            .reduce(f64::max)
+    })?;
+    let q_f = report.q_flutter?;
+    (q > NEAR_FLUTTER * q_f).then(|| {
+        format!(
+            "q = {:.2} q_F; near the flutter q the cycle depends on the modal basis and on dt (a 6-vector basis can be 15-25 % low): check with \"modes\": 16 and --formulation full-order (docs/freeplay.md)",
+            q / q_f
+        )
+    })
 }
 
 /// One point of the stable branch: continued from the branch's last orbit when that was
@@ -295,6 +316,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
         stable: None,
         orbit: None,
         failures: Vec::new(),
+        caution: None,
         seconds: 0.0,
     };
     // the shooting solver of both shooting arms
@@ -422,6 +444,7 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
                 .collect();
         }
     }
+    report.caution = near_flutter_caution(&report);
     report.seconds = start.elapsed().as_secs_f64();
     if let Some(path) = &args.plot {
         plot_lco(path, &report)?;
@@ -494,20 +517,8 @@ pub fn lco(args: &LcoArgs) -> Result<(), String> {
     for (q, e) in &report.failures {
         s += &format!("  no orbit at q = {q:.1} Pa: {e}\n");
     }
-    let q_max = report.q.or_else(|| {
-        report
-            .branches
-            .iter()
-            .flat_map(|b| b.q.iter().copied())
-            .reduce(f64::max)
-    });
-    if let (Some(q), Some(q_f)) = (q_max, report.q_flutter) {
-        if q > NEAR_FLUTTER * q_f {
-            s += &format!(
-                "  caution: q = {:.2} q_F; near the flutter q the cycle depends on the modal basis and on dt (a 6-vector basis can be 15-25 % low): check with \"modes\": 16 and --formulation full-order (docs/freeplay.md)\n",
-                q / q_f
-            );
-        }
+    if let Some(c) = &report.caution {
+        s += &format!("  caution: {c}\n");
     }
     s += &format!("  time {:.1} s\n", report.seconds);
     print(&s)

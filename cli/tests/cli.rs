@@ -807,6 +807,7 @@ fn lco_cautions_near_flutter() {
         ok(&a)
     };
     let v: Value = serde_json::from_str(&run(50e3, true)).unwrap();
+    assert!(v.get("caution").is_none(), "{v}");
     let q_f = v["q_flutter"].as_f64().unwrap();
     let far = run(0.5 * q_f, false);
     assert!(!far.contains("caution"), "{far}");
@@ -815,6 +816,8 @@ fn lco_cautions_near_flutter() {
         near.contains("caution: q = 0.95 q_F") && near.contains("docs/freeplay.md"),
         "{near}"
     );
+    let v: Value = serde_json::from_str(&run(0.95 * q_f, true)).unwrap();
+    assert!(v["caution"].as_str().unwrap().contains("0.95 q_F"), "{v}");
 }
 
 #[test]
