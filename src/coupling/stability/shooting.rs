@@ -968,6 +968,7 @@ impl<'a> Shooting<'a> {
             .unwrap_or(Complex::new(1.0, 0.0));
         mu.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         let stable = mu.iter().all(|m| m.norm() < 1.0);
+        let steps_per_period = self.segment_steps(period, s.segments) * s.segments;
         PeriodicOrbit {
             q: s.q,
             period,
@@ -980,10 +981,8 @@ impl<'a> Shooting<'a> {
             stable,
             iterations,
             residual,
-            integrations: s
-                .steps
-                .div_ceil(self.segment_steps(period, s.segments) * s.segments),
-            steps_per_period: self.segment_steps(period, s.segments) * s.segments,
+            integrations: s.steps.div_ceil(steps_per_period),
+            steps_per_period,
             segments: s.segments,
         }
     }
